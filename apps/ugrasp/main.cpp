@@ -1,0 +1,54 @@
+// ugrasp: the command line (DESIGN "Command line"). A thin layer: parse, call the library,
+// write JSON. Exit codes: 0 ok, 1 internal error, 2 bad input or usage, 3 no solution.
+#include <algorithm>
+#include <exception>
+#include <iostream>
+
+#include "command.hpp"
+#include "ugrasp/core/error.hpp"
+#include "ugrasp/version.hpp"
+
+namespace ugrasp::cli {
+std::vector<CommandInfo>& command_registry() {
+  static std::vector<CommandInfo> registry;
+  return registry;
+}
+}  // namespace ugrasp::cli
+
+int main(int argc, char** argv) {
+  using namespace ugrasp::cli;
+  CLI::App app{"ugrasp: grasp planning robust to the object's pose uncertainty"};
+  app.set_version_flag("--version", std::string("ugrasp ") + ugrasp::kVersion);
+  app.require_subcommand(1);
+
+  auto& registry = command_registry();
+  std::sort(registry.begin(), registry.end(), [](const CommandInfo& a, const CommandInfo& b) {
+    return a.order != b.order ? a.order < b.order : a.name < b.name;
+  });
+  std::vector<std::pair<CLI::App*, RunFn>> subs;
+  for (auto& c : registry) {
+    CLI::App* sub = app.add_subcommand(c.name, c.description);
+    subs.emplace_back(sub, c.setup(*sub));
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help/version or the usage error
+    return rc == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& [sub, run] : subs)
+      if (sub->parsed()) return run();
+    return 2;
+  } catch (const ugrasp::InputError& e) {
+    std::cerr << "ugrasp: error: " << e.what() << "\n";
+    return 2;
+  } catch (const ugrasp::NoSolution& e) {
+    std::cerr << "ugrasp: no solution: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "ugrasp: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,35 @@
+# ugrasp_add_component(NAME [DEPS comp...] [PUBLIC_DEPS target...] [PRIVATE_DEPS target...])
+# A component is one pipeline stage: headers in include/ugrasp/NAME, sources in src/NAME. With
+# sources it is a static library ugrasp_NAME, otherwise an INTERFACE library. Exported as
+# ugrasp::NAME; ugrasp::ugrasp links them all.
+set(UGRASP_COMPONENT_TARGETS "" CACHE INTERNAL "")
+function(ugrasp_add_component name)
+  cmake_parse_arguments(ARG "" "" "DEPS;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  set(target ugrasp_${name})
+  set(deps "")
+  foreach(d IN LISTS ARG_DEPS)
+    list(APPEND deps ugrasp_${d})
+  endforeach()
+  if(sources)
+    add_library(${target} STATIC ${sources})
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:include>)
+    target_link_libraries(${target} PUBLIC ${deps} ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS}
+                                           $<BUILD_INTERFACE:ugrasp_warnings>)
+    set(scope PUBLIC)
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:include>)
+    target_link_libraries(${target} INTERFACE ${deps} ${ARG_PUBLIC_DEPS} ${ARG_PRIVATE_DEPS})
+    set(scope INTERFACE)
+  endif()
+  if(name STREQUAL "core")
+    target_link_libraries(${target} ${scope} Eigen3::Eigen Threads::Threads)
+    target_include_directories(${target} ${scope} $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+  endif()
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  add_library(ugrasp::${name} ALIAS ${target})
+  set(UGRASP_COMPONENT_TARGETS ${UGRASP_COMPONENT_TARGETS} ${target} CACHE INTERNAL "")
+endfunction()

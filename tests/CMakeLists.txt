@@ -1,0 +1,44 @@
+# One test executable per stage folder (tests/<stage>/*.cpp -> ugrasp_test_<stage>), so a stage's
+# tests build and run on their own: `cmake --build build --target ugrasp_test_shape`.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests find bundled and generated data through these definitions.
+set(UGRASP_TEST_DEFS UGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                     UGRASP_CLI="$<TARGET_FILE:ugrasp_cli>")
+
+if(UGRASP_BUILD_TESTS)
+  file(GLOB stage_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  foreach(dir IN LISTS stage_dirs)
+    get_filename_component(stage ${dir} NAME)
+    if(NOT IS_DIRECTORY ${dir} OR stage STREQUAL "benchmarks" OR stage STREQUAL "downstream"
+       OR stage STREQUAL "common")
+      continue()
+    endif()
+    file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(NOT srcs)
+      continue()
+    endif()
+    add_executable(ugrasp_test_${stage} ${srcs})
+    target_include_directories(ugrasp_test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(ugrasp_test_${stage} PRIVATE ugrasp::ugrasp GTest::gtest_main GTest::gmock
+                                                       nlohmann_json::nlohmann_json ugrasp_warnings)
+    target_compile_definitions(ugrasp_test_${stage} PRIVATE ${UGRASP_TEST_DEFS})
+    if(UGRASP_BUILD_APPS)
+      add_dependencies(ugrasp_test_${stage} ugrasp_cli)
+    endif()
+    gtest_discover_tests(ugrasp_test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${stage})
+  endforeach()
+endif()
+
+if(UGRASP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)
+  foreach(src IN LISTS bench_srcs)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(ugrasp_${name} ${src})
+    target_include_directories(ugrasp_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(ugrasp_${name} PRIVATE ugrasp::ugrasp benchmark::benchmark ugrasp_warnings)
+    target_compile_definitions(ugrasp_${name} PRIVATE ${UGRASP_TEST_DEFS})
+  endforeach()
+endif()
