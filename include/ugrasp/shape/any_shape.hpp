@@ -1,0 +1,60 @@
+// AnyShape: one of the shipped shape models, for code that picks the shape at run time (the CLI's
+// --shape SPEC, object files). Hot loops should std::visit once and run the templated code on the
+// concrete type, not visit per query.
+//
+// Value type; the alternatives are immutable, so const use is thread-safe.
+#pragma once
+
+#include <charconv>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "ugrasp/shape/box.hpp"
+#include "ugrasp/shape/cylinder.hpp"
+#include "ugrasp/shape/sphere.hpp"
+
+namespace ugrasp {
+
+using AnyShape = std::variant<Sphere, Cylinder, Box>;
+
+namespace detail {
+/// Shortest decimal text that reads back to the same double.
+inline std::string format_number(double x) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
+}
+}  // namespace detail
+
+/// The kind's SPEC keyword (DESIGN "Command line"): "sphere", "cylinder", "box".
+inline std::string_view kind_name(const Sphere&) { return "sphere"; }
+inline std::string_view kind_name(const Cylinder&) { return "cylinder"; }
+inline std::string_view kind_name(const Box&) { return "box"; }
+inline std::string_view kind_name(const AnyShape& s) {
+  return std::visit([](const auto& x) { return kind_name(x); }, s);
+}
+
+/// A SPEC-like description with exact dimensions, e.g. "box:0.055,0.035,0.085",
+/// "cylinder:0.011,0.09", "sphere:0.02".
+inline std::string describe(const Sphere& s) {
+  return "sphere:" + detail::format_number(s.radius());
+}
+inline std::string describe(const Cylinder& c) {
+  return "cylinder:" + detail::format_number(c.radius()) + "," + detail::format_number(c.height());
+}
+inline std::string describe(const Box& b) {
+  const Vec3 s = b.sides();
+  return "box:" + detail::format_number(s.x()) + "," + detail::format_number(s.y()) + "," +
+         detail::format_number(s.z());
+}
+inline std::string describe(const AnyShape& s) {
+  return std::visit([](const auto& x) { return describe(x); }, s);
+}
+
+/// The symmetry of whichever shape is held (a reference into it: valid while `s` lives).
+inline const Symmetry& symmetry_of(const AnyShape& s) {
+  return std::visit([](const auto& x) -> const Symmetry& { return x.symmetry(); }, s);
+}
+
+}  // namespace ugrasp
