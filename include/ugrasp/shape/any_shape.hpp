@@ -13,10 +13,13 @@
 #include "ugrasp/shape/box.hpp"
 #include "ugrasp/shape/cylinder.hpp"
 #include "ugrasp/shape/sphere.hpp"
+#include "ugrasp/shape/triangle_mesh.hpp"
 
 namespace ugrasp {
 
-using AnyShape = std::variant<Sphere, Cylinder, Box>;
+static_assert(Shape<Sphere> && Shape<Cylinder> && Shape<Box> && Shape<TriangleMesh>);
+
+using AnyShape = std::variant<Sphere, Cylinder, Box, TriangleMesh>;
 
 namespace detail {
 /// Shortest decimal text that reads back to the same double.
@@ -27,26 +30,54 @@ inline std::string format_number(double x) {
 }
 }  // namespace detail
 
-/// The kind's SPEC keyword (DESIGN "Command line"): "sphere", "cylinder", "box".
+/// The kind's SPEC keyword (DESIGN "Command line"): "sphere", "cylinder", "box", "mesh".
 inline std::string_view kind_name(const Sphere&) { return "sphere"; }
 inline std::string_view kind_name(const Cylinder&) { return "cylinder"; }
 inline std::string_view kind_name(const Box&) { return "box"; }
+inline std::string_view kind_name(const TriangleMesh&) { return "mesh"; }
 inline std::string_view kind_name(const AnyShape& s) {
   return std::visit([](const auto& x) { return kind_name(x); }, s);
 }
 
 /// A SPEC-like description with exact dimensions, e.g. "box:0.055,0.035,0.085",
-/// "cylinder:0.011,0.09", "sphere:0.02".
+/// "cylinder:0.011,0.09", "sphere:0.02", "mesh:horse.stl,0.001" (the scale only when it is not 1;
+/// "mesh:<152 triangles>" for a mesh built in memory without a source name).
+// (Built by appending: GCC 12's -Wrestrict misfires on chains of std::string operator+.)
 inline std::string describe(const Sphere& s) {
-  return "sphere:" + detail::format_number(s.radius());
+  std::string out = "sphere:";
+  out += detail::format_number(s.radius());
+  return out;
 }
 inline std::string describe(const Cylinder& c) {
-  return "cylinder:" + detail::format_number(c.radius()) + "," + detail::format_number(c.height());
+  std::string out = "cylinder:";
+  out += detail::format_number(c.radius());
+  out += ',';
+  out += detail::format_number(c.height());
+  return out;
 }
 inline std::string describe(const Box& b) {
   const Vec3 s = b.sides();
-  return "box:" + detail::format_number(s.x()) + "," + detail::format_number(s.y()) + "," +
-         detail::format_number(s.z());
+  std::string out = "box:";
+  for (int i = 0; i < 3; ++i) {
+    if (i > 0) out += ',';
+    out += detail::format_number(s[i]);
+  }
+  return out;
+}
+inline std::string describe(const TriangleMesh& m) {
+  std::string out = "mesh:";
+  if (m.source().empty()) {
+    out += '<';
+    out += std::to_string(m.num_triangles());
+    out += " triangles>";
+    return out;
+  }
+  out += m.source();
+  if (m.scale() != 1.0) {
+    out += ',';
+    out += detail::format_number(m.scale());
+  }
+  return out;
 }
 inline std::string describe(const AnyShape& s) {
   return std::visit([](const auto& x) { return describe(x); }, s);
