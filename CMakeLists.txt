@@ -39,7 +39,7 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/ugrasp/versi
 ugrasp_add_component(core)
 ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl assimp::assimp)
 ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json PRIVATE_DEPS yaml-cpp)
-ugrasp_add_component(synth DEPS shape)
+ugrasp_add_component(synth DEPS shape io)
 ugrasp_add_component(estimate DEPS shape)
 ugrasp_add_component(robot DEPS core PRIVATE_DEPS yaml-cpp)
 
