@@ -1,0 +1,197 @@
+// The proximity/visibility measurement model of the paper, Eq. (4)–(6), with 80 % trimming.
+//
+// For a pose hypothesis X = (R, t) and measured points d_i (world frame), each point and the
+// viewpoint are mapped into the object frame, q_i = Rᵀ(d_i − t), v = Rᵀ(viewpoint − t), and
+// x0_i = shape.closest_visible(q_i, v) is the closest model point whose outward normal faces the
+// viewpoint (Eq. 4; DESIGN "Visibility"). The residual r_i = R(q_i − x0_i) is in the world frame
+// and its potential is e_i = r_iᵀ C_i⁻¹ r_i. The data potential (Eq. 6) sums e_i over the
+// ⌈keep_fraction·m⌉ best-explained points only (§3.2 "only the 80 % of the measurements with
+// the highest likelihood are kept"; DESIGN "Outliers"), and the annealed log-likelihood of
+// Eq. (5) is −½·potential/τ. The normalisation constant of Eq. (4) is the same for every pose
+// and is dropped; weights are normalised in the log domain by the Scaling Series.
+//
+// Sensor covariance C (DESIGN "Sensor noise"): σ²I by default (σ = 5 mm, read as a standard
+// deviation per axis), a full 3×3 world-frame matrix, or σ² stretched by k along each point's
+// viewing ray u_i = (d_i − viewpoint)/‖d_i − viewpoint‖: C_i = σ²(I + (k² − 1) u_i u_iᵀ), whose
+// inverse is σ⁻²(I − (1 − 1/k²) u_i u_iᵀ) (stereo depth is noisier than the image directions;
+// §5.3.3 tried k² = 2).
+//
+// Thread-safety: a PointCloudLikelihood is immutable after construction; potential() is const
+// and may run concurrently (it uses a thread_local scratch buffer). Lifetime: it keeps a
+// reference to the shape, which must outlive it; the points are copied.
+#pragma once
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include "ugrasp/core/pose.hpp"
+#include "ugrasp/shape/shape.hpp"
+
+namespace ugrasp::estimate {
+
+/// The sensor noise model of Eq. (4).
+struct SensorNoise {
+  /// Standard deviation per axis (m), C = σ²I. Range (0, ∞); default 5 mm (paper §3 and
+  /// Eq. (11): "C = 0.005·I₃", read as 5 mm standard deviation; DESIGN "Sensor noise").
+  double sigma = 0.005;
+  /// Full 3×3 world-frame covariance (m²), symmetric positive definite; overrides `sigma`.
+  std::optional<Mat3> covariance;
+  /// k >= 1: the standard deviation along each point's viewing ray is k·σ. Default 1 (no
+  /// stretch). Only with the isotropic `sigma` (not with `covariance`). §5.3.3 tried k = √2.
+  double ray_stretch = 1.0;
+};
+
+struct LikelihoodOptions {
+  SensorNoise noise;
+  /// Fraction of the points that count, per pose (the best-explained ones). Range (0, 1];
+  /// default 0.8 (paper §3.2, "only the 80 % of the measurements with the highest likelihood
+  /// are kept"). 1 disables trimming.
+  double keep_fraction = 0.8;
+  /// A point with no visible model point (found == false: the viewpoint is inside the shape
+  /// under this pose) costs the potential of a residual of this length along the sensor's
+  /// most precise direction. Range (0, ∞); default 1 m: larger than any residual of a tabletop
+  /// scene, yet finite so that log weights stay comparable.
+  double unexplained_distance = 1.0;
+};
+
+/// ⌈fraction·m⌉ clamped to [1, m] (with a 1e-9 guard so that 0.8·20 counts 16, not 17).
+inline std::size_t kept_point_count(std::size_t m, double fraction) {
+  if (m == 0) return 0;
+  const double k = std::ceil(fraction * static_cast<double>(m) - 1e-9);
+  return std::clamp<std::size_t>(static_cast<std::size_t>(std::max(k, 1.0)), 1, m);
+}
+
+template <Shape S>
+class PointCloudLikelihood {
+ public:
+  /// `points` and `viewpoint` in the world frame, metres. Throws std::invalid_argument for an
+  /// empty or non-finite cloud, a non-finite viewpoint or invalid options (callers that face
+  /// users validate first and throw InputError; see estimate.hpp).
+  PointCloudLikelihood(const S& shape, std::vector<Vec3> points, const Vec3& viewpoint,
+                       const LikelihoodOptions& options = {})
+      : shape_(shape), points_(std::move(points)), viewpoint_(viewpoint), options_(options) {
+    if (points_.empty()) throw std::invalid_argument("likelihood: the cloud is empty");
+    for (const Vec3& p : points_)
+      if (!p.allFinite()) throw std::invalid_argument("likelihood: non-finite point");
+    if (!viewpoint_.allFinite()) throw std::invalid_argument("likelihood: non-finite viewpoint");
+    if (!(options.keep_fraction > 0.0 && options.keep_fraction <= 1.0))
+      throw std::invalid_argument("likelihood: keep_fraction must be in (0, 1]");
+    if (!(options.unexplained_distance > 0.0) || !std::isfinite(options.unexplained_distance))
+      throw std::invalid_argument("likelihood: unexplained_distance must be positive");
+    const SensorNoise& n = options.noise;
+    double min_variance;
+    if (n.covariance) {
+      const Mat3& c = *n.covariance;
+      if (!c.allFinite() || (c - c.transpose()).norm() > 1e-12 * c.norm())
+        throw std::invalid_argument("likelihood: covariance must be finite and symmetric");
+      Eigen::SelfAdjointEigenSolver<Mat3> eig(c);
+      if (eig.info() != Eigen::Success || !(eig.eigenvalues().minCoeff() > 0.0))
+        throw std::invalid_argument("likelihood: covariance must be positive definite");
+      if (n.ray_stretch != 1.0)
+        throw std::invalid_argument("likelihood: ray_stretch needs the isotropic sigma");
+      information_ = c.inverse();
+      mode_ = Mode::kFull;
+      min_variance = eig.eigenvalues().minCoeff();
+    } else {
+      if (!(n.sigma > 0.0) || !std::isfinite(n.sigma))
+        throw std::invalid_argument("likelihood: sigma must be positive and finite");
+      if (!(n.ray_stretch >= 1.0) || !std::isfinite(n.ray_stretch))
+        throw std::invalid_argument("likelihood: ray_stretch must be >= 1");
+      inv_sigma2_ = 1.0 / (n.sigma * n.sigma);
+      min_variance = n.sigma * n.sigma;
+      if (n.ray_stretch != 1.0) {
+        mode_ = Mode::kRay;
+        ray_shrink_ = 1.0 - 1.0 / (n.ray_stretch * n.ray_stretch);
+        rays_.reserve(points_.size());
+        for (const Vec3& p : points_) {
+          const Vec3 u = p - viewpoint_;
+          rays_.push_back(u.norm() > 0.0 ? Vec3(u.normalized()) : Vec3::Zero());
+        }
+      }
+    }
+    unexplained_potential_ =
+        options.unexplained_distance * options.unexplained_distance / min_variance;
+    kept_ = kept_point_count(points_.size(), options.keep_fraction);
+  }
+
+  std::size_t point_count() const { return points_.size(); }
+  /// Number of points that count in the trimmed potential: ⌈keep_fraction·m⌉.
+  std::size_t kept_count() const { return kept_; }
+  const std::vector<Vec3>& points() const { return points_; }
+  const Vec3& viewpoint() const { return viewpoint_; }
+  const LikelihoodOptions& options() const { return options_; }
+  const S& shape() const { return shape_; }
+  /// The potential charged for a point with no visible model point.
+  double unexplained_potential() const { return unexplained_potential_; }
+
+  /// e_i for every point (untrimmed), in cloud order: the terms of Eq. (6).
+  void point_potentials(const Pose& pose, std::vector<double>& out) const {
+    out.resize(points_.size());
+    const Mat3 rt = pose.matrix().transpose();
+    const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
+    Mat3 info_obj =
+        Mat3::Zero();  // Rᵀ C⁻¹ R, so that rᵀC⁻¹r is evaluated on the object-frame residual
+    if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const Vec3 q = rt * (points_[i] - pose.translation);
+      const SurfacePoint x0 = shape_.closest_visible(q, view_obj);
+      if (!x0.found) {
+        out[i] = unexplained_potential_;
+        continue;
+      }
+      const Vec3 r = q - x0.point;  // object frame; ‖R r‖ = ‖r‖
+      switch (mode_) {
+        case Mode::kIsotropic:
+          out[i] = r.squaredNorm() * inv_sigma2_;
+          break;
+        case Mode::kRay: {
+          const double along = r.dot(rt * rays_[i]);
+          out[i] = (r.squaredNorm() - ray_shrink_ * along * along) * inv_sigma2_;
+          break;
+        }
+        case Mode::kFull:
+          out[i] = r.dot(info_obj * r);
+          break;
+      }
+    }
+  }
+
+  /// The trimmed data potential of Eq. (6): the sum of the kept_count() smallest e_i.
+  double potential(const Pose& pose) const {
+    thread_local std::vector<double> scratch;
+    point_potentials(pose, scratch);
+    if (kept_ < scratch.size()) {
+      std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(kept_ - 1),
+                       scratch.end());
+    }
+    double sum = 0.0;
+    for (std::size_t i = 0; i < kept_; ++i) sum += scratch[i];
+    return sum;
+  }
+
+  /// log p(D | X) up to a constant, at temperature τ (Eq. 5 with the potential divided by τ).
+  double log_likelihood(const Pose& pose, double temperature = 1.0) const {
+    return -0.5 * potential(pose) / temperature;
+  }
+
+ private:
+  enum class Mode { kIsotropic, kRay, kFull };
+
+  const S& shape_;
+  std::vector<Vec3> points_;
+  Vec3 viewpoint_;
+  LikelihoodOptions options_;
+  Mode mode_ = Mode::kIsotropic;
+  double inv_sigma2_ = 0.0;
+  double ray_shrink_ = 0.0;
+  Mat3 information_ = Mat3::Identity();
+  std::vector<Vec3> rays_;
+  double unexplained_potential_ = 0.0;
+  std::size_t kept_ = 0;
+};
+
+}  // namespace ugrasp::estimate

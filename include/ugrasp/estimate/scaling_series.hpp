@@ -1,0 +1,160 @@
+// The Scaling Series annealed particle filter (Petrovskaya & Khatib, T-RO 2011; paper §3.2 and
+// Algorithm 2 in Appendix A; reference/algorithms.md §1).
+//
+//   δ_0 = radius of V_0;  for n = 1..N:
+//     δ_n = zoom·δ_{n−1};  τ_n = max(1, (δ_n / δ*)²)
+//     X̄_n = EvenDensityCover(V_{n−1}, M)        (M draws per δ_{n−1}-ball, rejected inside
+//                                                   the ball of an earlier centre)
+//     w_n ∝ p(D | X)^(1/τ_n)                      (log domain, normalised by the max)
+//     X̄_n = Prune(X̄_n, w_n)                       (systematic resampling, duplicates removed)
+//     V_n = ∪_{x ∈ X̄_n} B_{δ_n}(x)
+//   X̄ = EvenDensityCover(V_N, M), weights at τ = 1: the weighted set approximates the
+//   posterior of Eq. (3) on V_N.
+//
+// One SE(3) metric (pose_ball.hpp): a δ-ball is a translation ball times a rotation ball whose
+// radii keep their initial ratio, both multiplied by the zoom each step. τ_n uses the
+// translational ratio δ_t,n/δ*_t (docs/estimate.md: with the paper's N = 35 and zoom the
+// rotational δ* = 0.1° is never approached — δ_r,35 ≈ 3.2° — so a rotational ratio would leave
+// τ_35 ≈ 10³ instead of ≈ 3).
+//
+// Determinism: every random draw comes from an Rng stream keyed by (iteration, centre index);
+// potentials are evaluated with ugrasp::parallel_for into per-particle slots and reduced
+// serially. The result is bit-identical for any thread count with the same seed (timings
+// aside).
+//
+// Thread-safety: run_scaling_series may be called concurrently on different inputs. The
+// potential function is called from `threads` threads at once and must be thread-safe.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "ugrasp/core/pose.hpp"
+#include "ugrasp/estimate/likelihood.hpp"
+#include "ugrasp/estimate/pose_ball.hpp"
+#include "ugrasp/shape/shape.hpp"
+
+namespace ugrasp::estimate {
+
+struct ScalingSeriesParams {
+  /// N, the number of annealing iterations. Range >= 1; default 35 (Appendix A).
+  int iterations = 35;
+  /// M, the draws per δ-neighbourhood in the Even Density Cover. Range >= 1; default 15
+  /// (Appendix A). The main accuracy/speed knob.
+  int per_neighborhood = 15;
+  /// δ_0 translation: radius of V_0 about the cloud barycentre (m). Range > 0; default
+  /// √3·0.1 m (Appendix A).
+  double initial_translation_radius = 0.17320508075688773;
+  /// δ_0 rotation (rad). Range (0, π]; default π, i.e. all of SO(3) (Appendix A).
+  double initial_rotation_radius = kPi;
+  /// δ*_t, the terminal translation radius (m): τ_n = (δ_t,n/δ*_t)². Range > 0; default
+  /// √3·1 mm (Appendix A).
+  double final_translation_radius = 0.0017320508075688772;
+  /// δ*_r, the terminal rotation radius (rad). Range > 0; default 0.1° (Appendix A). Recorded
+  /// and echoed only: τ follows the translational ratio (see the header comment).
+  double final_rotation_radius = 0.1 * kPi / 180.0;
+  /// Radius factor per iteration, in (0, 1); default 2^(−1/6) (reference/algorithms.md §1.1:
+  /// 2^(−1/d), d = 6, halves the volume of a 6D ball each step).
+  double zoom = 0.8908987181403393;
+  /// Redraws of a cover draw that fell inside an earlier ball. Default 0: plain rejection gives
+  /// exactly M draws per unit δ-ball volume over the union (each point is sampled only by the
+  /// first ball that contains it), so the final weights are unbiased importance weights;
+  /// redraws over-sample partly covered balls (docs/estimate.md measures it). Range >= 0.
+  int max_redraws = 0;
+  /// Cap on the particles of one cover. Above it the cover is thinned deterministically
+  /// (every k-th draw) and `cap_hit` is reported. Range >= 1; default 60000 (docs/estimate.md:
+  /// the paper's four cases peak below 20000 with the continuous symmetries folded).
+  std::size_t max_particles = 60000;
+  /// Fold the shape's continuous symmetry (sphere: all rotations; cylinder: its axis) out of
+  /// the state (pose_ball.hpp). Default true; false samples all of SO(3) (docs/estimate.md).
+  bool fold_continuous_symmetry = true;
+  /// V_0's centre; default the cloud barycentre with identity orientation (Appendix A).
+  std::optional<Pose> initial_centre;
+  /// Worker threads for the potentials (0 = hardware concurrency). The result does not depend
+  /// on it.
+  unsigned threads = 0;
+  /// Seed of every random draw.
+  std::uint64_t seed = 1;
+};
+
+/// Throws std::invalid_argument naming the first parameter out of its range.
+void validate(const ScalingSeriesParams& params);
+
+struct Particle {
+  Pose pose;
+  /// Normalised weight at τ = 1 (the weights of a set sum to 1).
+  double weight = 0.0;
+  /// −½·(trimmed data potential), Eq. (5) up to a constant.
+  double log_likelihood = 0.0;
+  /// Index of the ball of V_N the particle was drawn from (ScalingSeriesResult::support_centres).
+  std::uint32_t ball = 0;
+};
+
+/// One iteration of Algorithm 2 (iteration N + 1 is the final cover at τ = 1).
+struct IterationTrace {
+  int iteration = 0;
+  /// Radius of the balls this iteration's cover sampled (δ_{n−1}).
+  BallRadius cover_radius;
+  /// Radius of V_n (δ_n); equals cover_radius on the final cover.
+  BallRadius radius;
+  double temperature = 1.0;
+  std::size_t centres = 0;             // balls of V_{n−1}
+  std::size_t particles = 0;           // draws kept by the cover (after the cap)
+  std::size_t survivors = 0;           // distinct particles after Prune (centres of V_n)
+  double effective_sample_size = 0.0;  // 1 / Σ w²
+  bool capped = false;
+  double seconds = 0.0;
+};
+
+struct ScalingSeriesResult {
+  /// The final weighted set, sorted by decreasing weight (ties by draw order); weights sum to 1.
+  std::vector<Particle> particles;
+  /// The particle of largest weight (smallest potential).
+  Particle best;
+  /// Radius of the final cover's balls, δ_N: the resolution of the set.
+  BallRadius final_radius;
+  /// Centres of the balls of V_N (the survivors of the last Prune): the set's support.
+  std::vector<Pose> support_centres;
+  RotationFold fold = RotationFold::kNone;
+  std::vector<IterationTrace> trace;
+  /// Some cover exceeded max_particles and was thinned.
+  bool cap_hit = false;
+  std::size_t potential_evaluations = 0;
+  double seconds = 0.0;
+};
+
+/// The potential (Eq. 6) of a pose; must be thread-safe.
+using PotentialFunction = std::function<double(const Pose&)>;
+/// Called after each iteration with (iterations done, total = N + 1), on the calling thread.
+using ProgressFunction = std::function<void(int, int)>;
+
+/// Algorithm 2 on any potential. `centre` is V_0's centre.
+ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose& centre,
+                                       const PotentialFunction& potential,
+                                       const ScalingSeriesParams& params,
+                                       const ProgressFunction& progress = {});
+
+/// V_0's default centre: the barycentre of `points` with identity orientation (Appendix A).
+inline Pose barycentre_pose(const std::vector<Vec3>& points) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& p : points) c += p;
+  if (!points.empty()) c /= static_cast<double>(points.size());
+  return Pose(Quat::Identity(), c);
+}
+
+/// Algorithm 2 with the likelihood of Eq. (4)–(6) for `likelihood`'s shape and cloud.
+template <Shape S>
+ScalingSeriesResult scaling_series(const PointCloudLikelihood<S>& likelihood,
+                                   const ScalingSeriesParams& params = {},
+                                   const ProgressFunction& progress = {}) {
+  const PoseBallMetric metric(likelihood.shape().symmetry(), params.fold_continuous_symmetry);
+  const Pose centre = params.initial_centre.value_or(barycentre_pose(likelihood.points()));
+  return run_scaling_series(
+      metric, centre, [&likelihood](const Pose& x) { return likelihood.potential(x); }, params,
+      progress);
+}
+
+}  // namespace ugrasp::estimate
