@@ -107,10 +107,11 @@ nlohmann::json options_to_json(const SynthOptions& o) {
 }  // namespace
 
 std::string truth_to_json(const SyntheticCloud& c, const std::string& shape_spec,
-                          const std::string& cloud_file) {
+                          const std::string& cloud_file, const std::string& shape_model) {
   nlohmann::json j;
   j["format"] = "ugrasp.truth/1";
   j["shape"] = shape_spec;
+  j["shape_model"] = shape_model;
   j["cloud"] = cloud_file;
   j["pose"] = io::pose_to_json(c.pose);
   j["viewpoint"] = io::vec_to_json(c.viewpoint);
@@ -145,6 +146,7 @@ SyntheticTruth read_truth_file(const std::string& path) {
       throw InputError(path, "field 'format' must be \"ugrasp.truth/1\"");
     SyntheticTruth t;
     t.shape_spec = field(j, "shape").get<std::string>();
+    if (j.contains("shape_model")) t.shape_model = j.at("shape_model").get<std::string>();
     if (j.contains("cloud")) t.cloud_file = j.at("cloud").get<std::string>();
     t.pose = io::pose_from_json(field(j, "pose"), path + ": pose");
     const auto& vp = field(j, "viewpoint");

@@ -241,13 +241,16 @@ SyntheticCloud make_synthetic_cloud(const S& shape, const Pose& pose, const Vec3
 
 /// The truth record as JSON text (`"format": "ugrasp.truth/1"`, docs/synth.md): shape SPEC,
 /// pose, viewpoint, the options, outlier indices, per-point noise-free surface points, counts.
-/// `cloud_file` is recorded as given (may be empty).
+/// `shape_spec` is the SPEC as given (e.g. an object file path), `shape_model` the exact model
+/// (ugrasp::describe, e.g. "box:0.055,0.035,0.085"); `cloud_file` is recorded as given. Empty
+/// strings are allowed.
 std::string truth_to_json(const SyntheticCloud& cloud, const std::string& shape_spec,
-                          const std::string& cloud_file);
+                          const std::string& cloud_file, const std::string& shape_model = "");
 
 /// What a truth file records, read back (for evaluation).
 struct SyntheticTruth {
   std::string shape_spec;
+  std::string shape_model;
   std::string cloud_file;
   Pose pose;
   Vec3 viewpoint = Vec3::Zero();
