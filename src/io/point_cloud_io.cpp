@@ -26,8 +26,9 @@ namespace {
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
-std::vector<std::string_view> split_tokens(std::string_view line) {
-  std::vector<std::string_view> out;
+// Whitespace-separated tokens of a line, into `out` (reused across lines to avoid allocations).
+void split_tokens(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
   std::size_t i = 0;
   while (i < line.size()) {
     while (i < line.size() && is_space(line[i])) ++i;
@@ -37,6 +38,11 @@ std::vector<std::string_view> split_tokens(std::string_view line) {
     out.push_back(line.substr(i, j - i));
     i = j;
   }
+}
+
+std::vector<std::string_view> split_tokens(std::string_view line) {
+  std::vector<std::string_view> out;
+  split_tokens(line, out);
   return out;
 }
 
@@ -249,17 +255,21 @@ bool fits_integer(double v, Scalar t) {
   }
 }
 
-// Adds a decoded point, rejecting (or dropping) non-finite coordinates.
+// Adds a decoded point, rejecting (or dropping) non-finite coordinates. `where()` names the
+// point in an error message; it is only called on error (no string work per point).
+template <class Where>
 void add_point(PointCloud& cloud, const double xyz[3], const CloudReadOptions& options,
-               const std::string& name, const std::string& where) {
-  for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(xyz[k])) {
-      if (options.skip_non_finite) return;
-      throw InputError(name, where + ": coordinate " + axis_name(k) + " is not finite (" +
-                                 (std::isnan(xyz[k]) ? "NaN" : "Inf") + ")");
-    }
+               const std::string& name, Where&& where) {
+  if (std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2])) {
+    cloud.points.emplace_back(xyz[0], xyz[1], xyz[2]);
+    return;
   }
-  cloud.points.emplace_back(xyz[0], xyz[1], xyz[2]);
+  if (options.skip_non_finite) return;
+  for (int k = 0; k < 3; ++k) {
+    if (!std::isfinite(xyz[k]))
+      throw InputError(name, where() + ": coordinate " + axis_name(k) + " is not finite (" +
+                                 (std::isnan(xyz[k]) ? "NaN" : "Inf") + ")");
+  }
 }
 
 // The largest count we pre-allocate for: a header may lie about its counts.
@@ -513,6 +523,7 @@ void read_ply_ascii(std::string_view text, const PlyHeader& h, const std::string
     const bool is_vertex = ei == h.vertex_element;
     const std::size_t* capture = h.captured(ei);
     if (is_vertex) cloud.points.reserve(safe_reserve(e.count, bytes_left, 6));
+    std::vector<std::string_view> tok;
     for (std::uint64_t i = 0; i < e.count; ++i) {
       bool got = false;
       while (lines.next(line)) {
@@ -521,19 +532,19 @@ void read_ply_ascii(std::string_view text, const PlyHeader& h, const std::string
           break;
         }
       }
-      const std::string which = quoted(e.name) + " " + std::to_string(i);
       if (!got)
         throw InputError(name, "truncated body: the header declares " + std::to_string(e.count) +
                                    " " + quoted(e.name) + " elements but the file ends after " +
                                    std::to_string(i) + " of them (line " +
                                    std::to_string(lines.line_number()) + ")");
       const int ln = lines.line_number();
-      const auto tok = split_tokens(line);
+      split_tokens(line, tok);
       std::size_t t = 0;
       double xyz[3] = {0, 0, 0};
+      const auto which = [&] { return quoted(e.name) + " " + std::to_string(i); };
       auto need = [&](std::size_t n) {
         if (t + n > tok.size())
-          throw InputError(name, line_prefix(ln) + which + " has " + std::to_string(tok.size()) +
+          throw InputError(name, line_prefix(ln) + which() + " has " + std::to_string(tok.size()) +
                                      " values, fewer than its properties need");
       };
       for (std::size_t pi = 0; pi < e.properties.size(); ++pi) {
@@ -543,12 +554,12 @@ void read_ply_ascii(std::string_view text, const PlyHeader& h, const std::string
           need(1);
           double c = 0;
           if (!parse_double(tok[t], c) || !fits_integer(c, p.count_type) || c < 0)
-            throw InputError(name, line_prefix(ln) + which + ": list '" + p.name + "' length " +
+            throw InputError(name, line_prefix(ln) + which() + ": list '" + p.name + "' length " +
                                        quoted(tok[t]) + " is not a valid count");
           ++t;
           n_items = static_cast<std::uint64_t>(c);
           if (n_items > tok.size() - t)
-            throw InputError(name, line_prefix(ln) + which + ": list '" + p.name + "' declares " +
+            throw InputError(name, line_prefix(ln) + which() + ": list '" + p.name + "' declares " +
                                        std::to_string(n_items) + " items but the line has only " +
                                        std::to_string(tok.size() - t));
         }
@@ -557,8 +568,8 @@ void read_ply_ascii(std::string_view text, const PlyHeader& h, const std::string
           double v = 0;
           if (!parse_real(tok[t], p.type == Scalar::kF32, v) ||
               (!is_float(p.type) && !fits_integer(v, p.type)))
-            throw InputError(name, line_prefix(ln) + which + ": property '" + p.name + "' value " +
-                                       quoted(tok[t]) + " is not a valid number");
+            throw InputError(name, line_prefix(ln) + which() + ": property '" + p.name +
+                                       "' value " + quoted(tok[t]) + " is not a valid number");
           ++t;
           if (capture && !p.is_list) {
             for (int a = 0; a < 3; ++a)
@@ -567,11 +578,12 @@ void read_ply_ascii(std::string_view text, const PlyHeader& h, const std::string
         }
       }
       if (t != tok.size())
-        throw InputError(name, line_prefix(ln) + which + " has " + std::to_string(tok.size()) +
+        throw InputError(name, line_prefix(ln) + which() + " has " + std::to_string(tok.size()) +
                                    " values but its properties take " + std::to_string(t) +
                                    " (one element per line)");
       if (is_vertex)
-        add_point(cloud, xyz, options, name, line_prefix(ln) + "vertex " + std::to_string(i));
+        add_point(cloud, xyz, options, name,
+                  [&] { return line_prefix(ln) + "vertex " + std::to_string(i); });
       else if (capture && i == 0)
         set_camera_viewpoint(cloud, xyz);
     }
@@ -621,7 +633,7 @@ void read_ply_binary(std::string_view text, const PlyHeader& h, const std::strin
           const double xyz[3] = {load_scalar(rec + offset[0], type[0]),
                                  load_scalar(rec + offset[1], type[1]),
                                  load_scalar(rec + offset[2], type[2])};
-          add_point(cloud, xyz, options, name, "vertex " + std::to_string(i));
+          add_point(cloud, xyz, options, name, [&] { return "vertex " + std::to_string(i); });
         }
       }
       pos += static_cast<std::size_t>(e.count) * stride;
@@ -654,7 +666,7 @@ void read_ply_binary(std::string_view text, const PlyHeader& h, const std::strin
         }
       }
       if (is_vertex)
-        add_point(cloud, xyz, options, name, "vertex " + std::to_string(i));
+        add_point(cloud, xyz, options, name, [&] { return "vertex " + std::to_string(i); });
       else if (capture && i == 0)
         set_camera_viewpoint(cloud, xyz);
     }
@@ -920,13 +932,14 @@ void read_pcd_ascii(std::string_view text, const PcdHeader& h, const std::string
   std::string_view line;
   cloud.points.reserve(safe_reserve(h.points, text.size() - h.body_start, 6));
   std::uint64_t i = 0;
+  std::vector<std::string_view> tok;
   while (lines.next(line)) {
     if (is_blank(line)) continue;
     const int ln = lines.line_number();
     if (i == h.points)
       throw InputError(name, line_prefix(ln) + "more data lines than the header's POINTS (" +
                                  std::to_string(h.points) + ")");
-    const auto tok = split_tokens(line);
+    split_tokens(line, tok);
     if (tok.size() != values_per_point)
       throw InputError(name, line_prefix(ln) + "point " + std::to_string(i) + " has " +
                                  std::to_string(tok.size()) +
@@ -949,7 +962,8 @@ void read_pcd_ascii(std::string_view text, const PcdHeader& h, const std::string
           if (fi == h.xyz_field[a]) xyz[a] = v;
       }
     }
-    add_point(cloud, xyz, options, name, line_prefix(ln) + "point " + std::to_string(i));
+    add_point(cloud, xyz, options, name,
+              [&] { return line_prefix(ln) + "point " + std::to_string(i); });
     ++i;
   }
   if (i != h.points)
@@ -986,7 +1000,7 @@ void read_pcd_binary(std::string_view text, const PcdHeader& h, const std::strin
     const double xyz[3] = {load_scalar(rec + offset[0], type[0]),
                            load_scalar(rec + offset[1], type[1]),
                            load_scalar(rec + offset[2], type[2])};
-    add_point(cloud, xyz, options, name, "point " + std::to_string(i));
+    add_point(cloud, xyz, options, name, [&] { return "point " + std::to_string(i); });
   }
 }
 
@@ -1049,7 +1063,9 @@ PointCloud parse_xyz(std::string_view text, const std::string& name,
   LineReader lines(text);
   std::string_view line;
   std::size_t columns = 0;  // the first data line fixes the column count
+  std::size_t index = 0;    // data lines so far
   std::string buffer;
+  std::vector<std::string_view> tok;
   while (lines.next(line)) {
     const int ln = lines.line_number();
     const std::size_t hash = line.find('#');
@@ -1066,27 +1082,32 @@ PointCloud parse_xyz(std::string_view text, const std::string& name,
       }
       line = line.substr(0, hash);
     }
-    buffer.assign(line);
-    std::replace(buffer.begin(), buffer.end(), ',', ' ');
-    const auto tok = split_tokens(buffer);
+    std::string_view data = line;
+    if (line.find(',') != std::string_view::npos) {
+      buffer.assign(line);
+      std::replace(buffer.begin(), buffer.end(), ',', ' ');
+      data = buffer;
+    }
+    split_tokens(data, tok);
     if (tok.empty()) continue;
-    const std::string where = line_prefix(ln) + "point " + std::to_string(cloud.size());
+    const auto where = [&] { return line_prefix(ln) + "point " + std::to_string(index); };
     if (tok.size() < 3)
-      throw InputError(name,
-                       where + " has " + std::to_string(tok.size()) + " values (expected 'x y z')");
+      throw InputError(
+          name, where() + " has " + std::to_string(tok.size()) + " values (expected 'x y z')");
     if (columns == 0) columns = tok.size();
     if (tok.size() != columns)
-      throw InputError(name, where + " has " + std::to_string(tok.size()) +
+      throw InputError(name, where() + " has " + std::to_string(tok.size()) +
                                  " columns but the first data line has " + std::to_string(columns));
     double xyz[3];
     for (std::size_t k = 0; k < tok.size(); ++k) {
       double v = 0;
       if (!parse_double(tok[k], v))
-        throw InputError(name, where + ": column " + std::to_string(k + 1) + " value " +
+        throw InputError(name, where() + ": column " + std::to_string(k + 1) + " value " +
                                    quoted(tok[k]) + " is not a number");
       if (k < 3) xyz[k] = v;
     }
     add_point(cloud, xyz, options, name, where);
+    ++index;
   }
   return cloud;
 }
