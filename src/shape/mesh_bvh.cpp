@@ -3,26 +3,39 @@
 
 #include <algorithm>
 #include <array>
+#include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace ugrasp::detail {
 
 namespace {
 
-constexpr int kBins = 16;         // SAH bins per split
-constexpr int kMedianDepth = 40;  // below this depth, split at the median: depth stays bounded
-constexpr int kMaxStack = 128;    // > kMedianDepth + log2(2^31)
+constexpr int kSweep = 256;       // full SAH sweep up to this many triangles, bins above
+constexpr int kMedianDepth = 40;  // below this depth split at the median: depth stays bounded
+constexpr int kMaxStack = 256;    // >= 3 * (kMedianDepth + 31) + 1 pending children
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+float round_down(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -kInf);
+  return f;
+}
+float round_up(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, kInf);
+  return f;
+}
 
 double half_area(const Eigen::AlignedBox3d& b) {
   if (b.isEmpty()) return 0.0;
   const Vec3 e = b.sizes();
   return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
-}
-
-inline double box_distance2(const BvhNode& n, const Vec3& q) {
-  const Vec3 d = (n.lo - q).cwiseMax(q - n.hi).cwiseMax(0.0);
-  return d.squaredNorm();
 }
 
 /// Offset from t.a of the point of triangle t closest to a + ap (Ericson 2005, 5.1.5, with the
@@ -47,6 +60,12 @@ inline Vec3 closest_offset(const BvhTriangle& t, const Vec3& ap) {
   return (vb * denom) * t.ab + (vc * denom) * t.ac;
 }
 
+struct BinaryNode {
+  Eigen::AlignedBox3d box;
+  int begin = 0, end = 0;     // triangle range in the build order
+  int left = -1, right = -1;  // -1: leaf
+};
+
 }  // namespace
 
 struct BvhBuilder {
@@ -58,6 +77,7 @@ struct BvhBuilder {
   std::vector<std::int32_t> order;
   std::vector<Vec3> centroids;
   std::vector<Eigen::AlignedBox3d> boxes;
+  std::vector<BinaryNode> bin;
 
   void run() {
     const int n = static_cast<int>(tris.size());
@@ -71,263 +91,499 @@ struct BvhBuilder {
       boxes[i] = b;
       centroids[i] = b.center();
     }
+    bin.clear();
+    bin.reserve(2 * n / leaf_size + 2);
+    build_binary(0, n, 1);
+    bvh.extent_ =
+        std::max(bin[0].box.min().cwiseAbs().maxCoeff(), bin[0].box.max().cwiseAbs().maxCoeff());
     bvh.nodes_.clear();
-    bvh.nodes_.reserve(2 * n / std::max(1, leaf_size) + 2);
+    bvh.packets_.clear();
+    bvh.tris_.clear();
     bvh.depth_ = 0;
-    build(0, n, 1);
-    bvh.tris_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      const auto& tri = tris[order[i]];
-      BvhTriangle& t = bvh.tris_[i];
-      t.a = vertices[tri[0]];
-      t.ab = vertices[tri[1]] - t.a;
-      t.ac = vertices[tri[2]] - t.a;
-      t.n = normals[order[i]];
-      t.ab2 = t.ab.squaredNorm();
-      t.ab_ac = t.ab.dot(t.ac);
-      t.ac2 = t.ac.squaredNorm();
-      t.face = order[i];
+    if (bin[0].left < 0) {  // a single leaf: one node with one child
+      bvh.nodes_.emplace_back();
+      clear_node(0);
+      set_child(0, 0, 0);
+    } else {
+      emit(0, 1);
     }
   }
 
-  // Builds the subtree over order[begin, end) and returns its node index.
-  int build(int begin, int end, int depth) {
-    bvh.depth_ = std::max(bvh.depth_, depth);
-    const int index = static_cast<int>(bvh.nodes_.size());
-    bvh.nodes_.emplace_back();
+  // Packs binary leaf b's triangles into a new packet; returns packet * 16 + lane mask.
+  int make_packet(int b) {
+    const int p = static_cast<int>(bvh.packets_.size());
+    bvh.packets_.emplace_back();
+    bvh.tris_.resize(4 * bvh.packets_.size());
+    TrianglePacket& pk = bvh.packets_[p];
+    std::memset(static_cast<void*>(&pk), 0, sizeof pk);
+    for (int lane = 0; lane < bin[b].end - bin[b].begin; ++lane) {
+      const int f = order[bin[b].begin + lane];
+      const auto& tri = tris[f];
+      BvhTriangle& t = bvh.tris_[4 * p + lane];
+      t.a = vertices[tri[0]];
+      t.ab = vertices[tri[1]] - t.a;
+      t.ac = vertices[tri[2]] - t.a;
+      t.n = normals[f];
+      t.ab2 = t.ab.squaredNorm();
+      t.ab_ac = t.ab.dot(t.ac);
+      t.ac2 = t.ac.squaredNorm();
+      t.face = f;
+      // Barycentric gradients: g_b . ab = 1, g_b . ac = 0, g_b . n = 0, and likewise g_c.
+      const double det = t.ab2 * t.ac2 - t.ab_ac * t.ab_ac;
+      const Vec3 g_b = (t.ac2 * t.ab - t.ab_ac * t.ac) / det;
+      const Vec3 g_c = (t.ab2 * t.ac - t.ab_ac * t.ab) / det;
+      for (int k = 0; k < 3; ++k) {
+        pk.a[k][lane] = static_cast<float>(t.a[k]);
+        pk.ab[k][lane] = static_cast<float>(t.ab[k]);
+        pk.ac[k][lane] = static_cast<float>(t.ac[k]);
+        pk.n[k][lane] = static_cast<float>(t.n[k]);
+        pk.g_b[k][lane] = static_cast<float>(g_b[k]);
+        pk.g_c[k][lane] = static_cast<float>(g_c[k]);
+      }
+      pk.inv_len2[0][lane] = static_cast<float>(1.0 / t.ab2);
+      pk.inv_len2[1][lane] = static_cast<float>(1.0 / t.ac2);
+      pk.inv_len2[2][lane] = static_cast<float>(1.0 / (t.ac - t.ab).squaredNorm());
+    }
+    return p * 16 + ((1 << (bin[b].end - bin[b].begin)) - 1);
+  }
+
+  // Binary tree over order[begin, end); returns its index in `bin`.
+  int build_binary(int begin, int end, int depth) {
+    const int index = static_cast<int>(bin.size());
+    bin.emplace_back();
     Eigen::AlignedBox3d box, cbox;
     for (int i = begin; i < end; ++i) {
       box.extend(boxes[order[i]]);
       cbox.extend(centroids[order[i]]);
     }
-    const int count = end - begin;
-    int mid = -1;
-    if (count > leaf_size) mid = split(begin, end, cbox, depth);
-    if (mid < 0) {
-      BvhNode& node = bvh.nodes_[index];
-      node.index = begin;
-      node.count = count;
-    } else {
-      build(begin, mid, depth + 1);  // lands at index + 1
-      const int right = build(mid, end, depth + 1);
-      bvh.nodes_[index].index = right;
-      bvh.nodes_[index].count = 0;
+    bin[index].box = box;
+    bin[index].begin = begin;
+    bin[index].end = end;
+    if (end - begin > leaf_size) {
+      const int mid = split(begin, end, cbox, depth);
+      const int l = build_binary(begin, mid, depth + 1);
+      const int r = build_binary(mid, end, depth + 1);
+      bin[index].left = l;
+      bin[index].right = r;
     }
-    BvhNode& node = bvh.nodes_[index];
-    node.lo = box.min();
-    node.hi = box.max();
-    set_cone(node, begin, end);
     return index;
   }
 
-  // Partition point of order[begin, end), or -1 for a leaf.
+  // Partition point of order[begin, end) (strictly inside), chosen by the surface-area
+  // heuristic (cost = halfarea(L) |L| + halfarea(R) |R|) among the split positions that leave
+  // the left part a multiple of leaf_size: leaves then come out full (every packet holds
+  // leaf_size triangles but at most one per subtree), so fewer are visited. Up to kSweep
+  // triangles, every such position along each axis's centroid order is tried; above, 16 bins per
+  // axis pick the axis and position, rounded to a multiple of leaf_size (linear time per level).
+  // From kMedianDepth on, the middle position on the longest axis (bounded depth).
   int split(int begin, int end, const Eigen::AlignedBox3d& cbox, int depth) {
-    const Vec3 extent = cbox.sizes();
-    int axis = 0;
-    extent.maxCoeff(&axis);
     const int count = end - begin;
-    auto median = [&] {
-      const int mid = begin + count / 2;
-      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                       [&](std::int32_t a, std::int32_t b) {
-                         return centroids[a][axis] < centroids[b][axis] ||
-                                (centroids[a][axis] == centroids[b][axis] && a < b);
-                       });
-      return mid;
+    const int slots = (count + leaf_size - 1) / leaf_size;  // leaves needed
+    auto less_on = [&](int axis) {
+      return [this, axis](std::int32_t a, std::int32_t b) {
+        return centroids[a][axis] < centroids[b][axis] ||
+               (centroids[a][axis] == centroids[b][axis] && a < b);
+      };
     };
-    if (!(extent[axis] > 0.0) || depth >= kMedianDepth) return median();
-    // Binned SAH: cost of a split = halfarea(L) * |L| + halfarea(R) * |R|.
-    std::array<Eigen::AlignedBox3d, kBins> bin_box;
-    std::array<int, kBins> bin_count{};
-    const double lo = cbox.min()[axis], scale = kBins / extent[axis];
-    auto bin_of = [&](std::int32_t t) {
-      return std::min(kBins - 1, static_cast<int>((centroids[t][axis] - lo) * scale));
+    auto select = [&](int axis, int k) {  // left = the k smallest on `axis`
+      std::nth_element(order.begin() + begin, order.begin() + begin + k, order.begin() + end,
+                       less_on(axis));
+      return begin + k;
     };
-    for (int i = begin; i < end; ++i) {
-      const int b = bin_of(order[i]);
-      bin_box[b].extend(boxes[order[i]]);
-      ++bin_count[b];
-    }
-    std::array<double, kBins> right_cost{};
-    Eigen::AlignedBox3d acc;
-    int acc_count = 0;
-    for (int b = kBins - 1; b > 0; --b) {
-      acc.extend(bin_box[b]);
-      acc_count += bin_count[b];
-      right_cost[b] = half_area(acc) * acc_count;
-    }
-    acc.setEmpty();
-    acc_count = 0;
+    auto snap = [&](int k) {  // nearest multiple of leaf_size strictly inside (0, count)
+      const int m = std::clamp((k + leaf_size / 2) / leaf_size, 1, slots - 1);
+      return m * leaf_size;
+    };
+    int axis = 0;
+    cbox.sizes().maxCoeff(&axis);
+    if (depth >= kMedianDepth || !(cbox.sizes()[axis] > 0.0))
+      return select(axis, leaf_size * ((slots + 1) / 2));
     double best = std::numeric_limits<double>::infinity();
-    int best_bin = -1;
-    for (int b = 1; b < kBins; ++b) {  // split between bins b - 1 and b
-      acc.extend(bin_box[b - 1]);
-      acc_count += bin_count[b - 1];
-      if (acc_count == 0 || acc_count == count) continue;
-      const double cost = half_area(acc) * acc_count + right_cost[b];
-      if (cost < best) best = cost, best_bin = b;
+    int best_axis = axis, best_k = leaf_size * ((slots + 1) / 2);
+    if (count > kSweep) {
+      for (int a = 0; a < 3; ++a) {
+        const double extent = cbox.sizes()[a];
+        if (!(extent > 0.0)) continue;
+        std::array<Eigen::AlignedBox3d, 16> bin_box;
+        std::array<int, 16> bin_count{};
+        for (int i = begin; i < end; ++i) {
+          const int b = std::min(
+              15, static_cast<int>((centroids[order[i]][a] - cbox.min()[a]) * (16.0 / extent)));
+          bin_box[b].extend(boxes[order[i]]);
+          ++bin_count[b];
+        }
+        std::array<double, 16> right_cost{};
+        Eigen::AlignedBox3d acc;
+        int acc_count = 0;
+        for (int b = 15; b > 0; --b) {
+          acc.extend(bin_box[b]);
+          acc_count += bin_count[b];
+          right_cost[b] = half_area(acc) * acc_count;
+        }
+        acc.setEmpty();
+        acc_count = 0;
+        for (int b = 1; b < 16; ++b) {
+          acc.extend(bin_box[b - 1]);
+          acc_count += bin_count[b - 1];
+          if (acc_count == 0 || acc_count == count) continue;
+          const double cost = half_area(acc) * acc_count + right_cost[b];
+          if (cost < best) best = cost, best_axis = a, best_k = acc_count;
+        }
+      }
+      return select(best_axis, snap(best_k));
     }
-    if (best_bin < 0) return median();
-    const auto it = std::stable_partition(order.begin() + begin, order.begin() + end,
-                                          [&](std::int32_t t) { return bin_of(t) < best_bin; });
-    return static_cast<int>(it - order.begin());
+    std::vector<double> right_area(count + 1, 0.0);
+    for (int a = 0; a < 3; ++a) {
+      std::sort(order.begin() + begin, order.begin() + end, less_on(a));
+      Eigen::AlignedBox3d acc;
+      for (int i = count - 1; i >= 1; --i) {
+        acc.extend(boxes[order[begin + i]]);
+        right_area[i] = half_area(acc);
+      }
+      acc.setEmpty();
+      for (int i = 1; i < count; ++i) {  // left = first i triangles
+        acc.extend(boxes[order[begin + i - 1]]);
+        if (i % leaf_size != 0) continue;
+        const double cost = half_area(acc) * i + right_area[i] * (count - i);
+        if (cost < best) best = cost, best_axis = a, best_k = i;
+      }
+    }
+    if (best_axis != 2) std::sort(order.begin() + begin, order.begin() + end, less_on(best_axis));
+    return begin + best_k;
   }
 
-  void set_cone(BvhNode& node, int begin, int end) const {
-    Vec3 sum = Vec3::Zero();
-    for (int i = begin; i < end; ++i) sum += normals[order[i]];
-    const double len = sum.norm();
-    const Vec3 centre = 0.5 * (node.lo + node.hi);
+  void clear_node(int node) {
+    BvhNode4& nd = bvh.nodes_[node];
+    for (int a = 0; a < 3; ++a)
+      for (int i = 0; i < 4; ++i) {
+        nd.lo[a][i] = nd.hi[a][i] = FLT_MAX;  // unreachable: the distance overflows to +inf
+        nd.nlo[a][i] = nd.nhi[a][i] = nd.centre[a][i] = 0.0f;
+      }
+    for (int i = 0; i < 4; ++i) nd.slack[i] = 0.0f, nd.child[i] = Bvh::kEmpty;
+  }
+
+  // Fills slot `slot` of `node` with binary node `b`'s box and normal bounds (the child code is
+  // set by the caller for inner nodes; leaves are encoded here).
+  void set_child(int node, int slot, int b) {
+    const BinaryNode& bn = bin[b];
+    Vec3 nlo = Vec3::Constant(std::numeric_limits<double>::infinity()), nhi = -nlo;
+    for (int i = bn.begin; i < bn.end; ++i) {
+      nlo = nlo.cwiseMin(normals[order[i]]);
+      nhi = nhi.cwiseMax(normals[order[i]]);
+    }
+    BvhNode4& nd = bvh.nodes_[node];
+    Vec3 centre;
+    for (int a = 0; a < 3; ++a) {
+      nd.lo[a][slot] = round_down(bn.box.min()[a]);
+      nd.hi[a][slot] = round_up(bn.box.max()[a]);
+      nd.nlo[a][slot] = round_down(nlo[a]);
+      nd.nhi[a][slot] = round_up(nhi[a]);
+      nd.centre[a][slot] = 0.5f * (nd.lo[a][slot] + nd.hi[a][slot]);
+      centre[a] = static_cast<double>(nd.centre[a][slot]);  // exactly the float the query uses
+    }
     double slack = -std::numeric_limits<double>::infinity();
-    for (int i = begin; i < end; ++i) {
+    for (int i = bn.begin; i < bn.end; ++i) {
       const int t = order[i];
       slack = std::max(slack, normals[t].dot(centre - vertices[tris[t][0]]));
     }
-    node.plane_slack = slack;
-    if (len < 1e-9 * (end - begin)) {  // normals cancel: no useful cone
-      node.axis = Vec3::UnitZ();
-      node.cos_half = -1.0;
-      node.sin_half = 0.0;
-      return;
+    nd.slack[slot] = round_up(slack);
+    if (bn.left < 0) nd.child[slot] = ~make_packet(b);
+  }
+
+  // Collapses binary inner node b (and its descendants) into 4-wide nodes; returns the index.
+  int emit(int b, int depth) {
+    bvh.depth_ = std::max(bvh.depth_, depth);
+    std::array<int, 4> kids{bin[b].left, bin[b].right, -1, -1};
+    int n = 2;
+    while (n < 4) {  // open the inner child with the largest surface area
+      int pick = -1;
+      double area = -1.0;
+      for (int i = 0; i < n; ++i)
+        if (bin[kids[i]].left >= 0 && half_area(bin[kids[i]].box) > area)
+          area = half_area(bin[kids[i]].box), pick = i;
+      if (pick < 0) break;
+      const int k = kids[pick];
+      kids[pick] = bin[k].left;
+      kids[n++] = bin[k].right;
     }
-    node.axis = sum / len;
-    double c = 1.0;
-    for (int i = begin; i < end; ++i) c = std::min(c, normals[order[i]].dot(node.axis));
-    // Widen slightly so rounding in the normals can never make the cone too narrow.
-    c = std::max(-1.0, c - 1e-12);
-    node.cos_half = c;
-    node.sin_half = std::sqrt(std::max(0.0, 1.0 - c * c));
+    const int node = static_cast<int>(bvh.nodes_.size());
+    bvh.nodes_.emplace_back();
+    clear_node(node);
+    for (int i = 0; i < n; ++i) {
+      set_child(node, i, kids[i]);
+      if (bin[kids[i]].left >= 0) {
+        const int c = emit(kids[i], depth + 1);
+        bvh.nodes_[node].child[i] = c;
+      }
+    }
+    return node;
   }
 };
 
 void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
                 const std::vector<Vec3>& normals, int leaf_size) {
-  BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, 16), {}, {}, {}};
+  BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, 4), {}, {}, {}, {}};
   builder.run();
 }
 
-// max over n in the cone of n . w is |w| cos(max(0, psi - theta)), psi = angle(axis, w); adding
-// plane_slack >= n_t . (centre - a_t) bounds n_t . (v - a_t) from above for every triangle t.
-bool Bvh::culled(const BvhNode& node, const Vec3& viewpoint) const {
-  if (node.cos_half <= -1.0) return false;
-  const Vec3 w = viewpoint - 0.5 * (node.lo + node.hi);
-  const double wn = w.norm();
-  double reach = wn;
-  if (wn > 0.0) {
-    const double cos_psi = node.axis.dot(w) / wn;
-    if (cos_psi < node.cos_half) {
-      const double sin_psi = std::sqrt(std::max(0.0, 1.0 - cos_psi * cos_psi));
-      reach = wn * (cos_psi * node.cos_half + sin_psi * node.sin_half);
-    }
-  }
-  // Margin for rounding, far above the error of either side's arithmetic.
-  const double margin = 1e-12 * (wn + (node.hi - node.lo).norm());
-  return reach + node.plane_slack < -margin;
-}
-
-MeshHit Bvh::closest(const Vec3& q) const {
-  MeshHit hit;
-  if (nodes_.empty()) {
-    hit.surface.found = false;
-    return hit;
-  }
-  double best2 = std::numeric_limits<double>::infinity();
-  int best_tri = -1;
-  Vec3 best_point = Vec3::Zero();
-  struct Entry {
-    int node;
-    double d2;
-  };
-  Entry stack[kMaxStack];
-  int sp = 0;
-  int node = 0;
-  for (;;) {
-    const BvhNode& nd = nodes_[node];
-    if (nd.count > 0) {
-      for (int i = nd.index, e = nd.index + nd.count; i < e; ++i) {
-        const BvhTriangle& t = tris_[i];
-        const Vec3 ap = q - t.a;
-        const double plane = t.n.dot(ap);
-        if (plane * plane >= best2) continue;  // the plane is a lower bound
-        const Vec3 off = closest_offset(t, ap);
-        const double d2 = (ap - off).squaredNorm();
-        if (d2 < best2) best2 = d2, best_tri = i, best_point = t.a + off;
-      }
-    } else {
-      int l = node + 1, r = nd.index;
-      double dl = box_distance2(nodes_[l], q), dr = box_distance2(nodes_[r], q);
-      if (dr < dl) std::swap(l, r), std::swap(dl, dr);
-      if (dl < best2) {
-        if (dr < best2) stack[sp++] = {r, dr};
-        node = l;
-        continue;
-      }
-    }
-    for (;;) {
-      if (sp == 0) {
-        hit.surface.point = best_point;
-        hit.surface.normal = tris_[best_tri].n;
-        hit.triangle = tris_[best_tri].face;
-        return hit;
-      }
-      --sp;
-      if (stack[sp].d2 < best2) break;
-    }
-    node = stack[sp].node;
-  }
-}
+MeshHit Bvh::closest(const Vec3& q) const { return query<false>(q, Vec3::Zero()); }
 
 MeshHit Bvh::closest_visible(const Vec3& q, const Vec3& viewpoint) const {
+  return query<true>(q, viewpoint);
+}
+
+// Distance lower bounds (squared, float) to the four children of nd, and the bit mask of those
+// below `threshold` and (kVisible) not proven back-facing: max over normals in the child's box of
+// n . (v - centre), plus the plane slack, bounds n_t . (v - a_t) for every triangle t below.
+template <bool kVisible>
+inline int child_test(const BvhNode4& nd, float qx, float qy, float qz, float vx, float vy,
+                      float vz, float margin, float threshold, float* d2) {
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 px = _mm_set1_ps(qx), py = _mm_set1_ps(qy), pz = _mm_set1_ps(qz);
+  const __m128 dx = _mm_max_ps(
+      _mm_max_ps(_mm_sub_ps(_mm_load_ps(nd.lo[0]), px), _mm_sub_ps(px, _mm_load_ps(nd.hi[0]))),
+      zero);
+  const __m128 dy = _mm_max_ps(
+      _mm_max_ps(_mm_sub_ps(_mm_load_ps(nd.lo[1]), py), _mm_sub_ps(py, _mm_load_ps(nd.hi[1]))),
+      zero);
+  const __m128 dz = _mm_max_ps(
+      _mm_max_ps(_mm_sub_ps(_mm_load_ps(nd.lo[2]), pz), _mm_sub_ps(pz, _mm_load_ps(nd.hi[2]))),
+      zero);
+  const __m128 dist2 =
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+  _mm_store_ps(d2, dist2);
+  int live = _mm_movemask_ps(_mm_cmplt_ps(dist2, _mm_set1_ps(threshold)));
+  if constexpr (kVisible) {
+    const __m128 wx = _mm_sub_ps(_mm_set1_ps(vx), _mm_load_ps(nd.centre[0]));
+    const __m128 wy = _mm_sub_ps(_mm_set1_ps(vy), _mm_load_ps(nd.centre[1]));
+    const __m128 wz = _mm_sub_ps(_mm_set1_ps(vz), _mm_load_ps(nd.centre[2]));
+    const __m128 rx =
+        _mm_max_ps(_mm_mul_ps(_mm_load_ps(nd.nlo[0]), wx), _mm_mul_ps(_mm_load_ps(nd.nhi[0]), wx));
+    const __m128 ry =
+        _mm_max_ps(_mm_mul_ps(_mm_load_ps(nd.nlo[1]), wy), _mm_mul_ps(_mm_load_ps(nd.nhi[1]), wy));
+    const __m128 rz =
+        _mm_max_ps(_mm_mul_ps(_mm_load_ps(nd.nlo[2]), wz), _mm_mul_ps(_mm_load_ps(nd.nhi[2]), wz));
+    const __m128 reach = _mm_add_ps(_mm_add_ps(_mm_add_ps(rx, ry), rz), _mm_load_ps(nd.slack));
+    live &= ~_mm_movemask_ps(_mm_cmplt_ps(reach, _mm_set1_ps(-margin)));
+  }
+  return live;
+#else
+  int live = 0;
+  for (int i = 0; i < 4; ++i) {
+    const float dx = std::max(std::max(nd.lo[0][i] - qx, qx - nd.hi[0][i]), 0.0f);
+    const float dy = std::max(std::max(nd.lo[1][i] - qy, qy - nd.hi[1][i]), 0.0f);
+    const float dz = std::max(std::max(nd.lo[2][i] - qz, qz - nd.hi[2][i]), 0.0f);
+    d2[i] = dx * dx + dy * dy + dz * dz;
+    bool keep = d2[i] < threshold;
+    if constexpr (kVisible) {
+      const float wx = vx - nd.centre[0][i], wy = vy - nd.centre[1][i], wz = vz - nd.centre[2][i];
+      const float reach = std::max(nd.nlo[0][i] * wx, nd.nhi[0][i] * wx) +
+                          std::max(nd.nlo[1][i] * wy, nd.nhi[1][i] * wy) +
+                          std::max(nd.nlo[2][i] * wz, nd.nhi[2][i] * wz) + nd.slack[i];
+      keep = keep && !(reach < -margin);
+    }
+    live |= keep ? 1 << i : 0;
+  }
+  return live;
+#endif
+}
+
+// Squared distances (float) from q to the packet's 4 triangles, and the bit mask of the lanes
+// that hold a triangle, are below `threshold`, and (kVisible) may face v (n . (v - a) > -margin;
+// `surely_visible` gets those with n . (v - a) > margin). Branch-free: the distance is the plane's
+// when q projects inside (barycentric s, t >= 0, s + t <= 1), otherwise the smallest of the three
+// clamped segment distances. A projection misclassified within rounding of an edge changes the
+// result by about that rounding only (|grad s| = 1 / height, so the error in s times the height
+// is ~ float epsilon * |q - a|), since the two formulas agree on the edge.
+template <bool kVisible>
+inline int packet_test(const TrianglePacket& p, int valid, const float* q, const float* v,
+                       float margin, float threshold, float* d2, int* surely_visible) {
+#if defined(__SSE2__)
+  auto ld = [](const float* x) { return _mm_load_ps(x); };
+  auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
+  };
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  auto clamp01 = [&](__m128 x) { return _mm_min_ps(_mm_max_ps(x, zero), one); };
+  const __m128 apx = _mm_sub_ps(_mm_set1_ps(q[0]), ld(p.a[0]));
+  const __m128 apy = _mm_sub_ps(_mm_set1_ps(q[1]), ld(p.a[1]));
+  const __m128 apz = _mm_sub_ps(_mm_set1_ps(q[2]), ld(p.a[2]));
+  const __m128 sb = dot(ld(p.g_b[0]), ld(p.g_b[1]), ld(p.g_b[2]), apx, apy, apz);
+  const __m128 sc = dot(ld(p.g_c[0]), ld(p.g_c[1]), ld(p.g_c[2]), apx, apy, apz);
+  const __m128 inside = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(sb, zero), _mm_cmpge_ps(sc, zero)),
+                                   _mm_cmple_ps(_mm_add_ps(sb, sc), one));
+  const __m128 plane = dot(ld(p.n[0]), ld(p.n[1]), ld(p.n[2]), apx, apy, apz);
+  // Segment e from the point w is measured from: |w - clamp(e . w / |e|^2) e|^2.
+  auto seg2 = [&](__m128 ex, __m128 ey, __m128 ez, __m128 wx, __m128 wy, __m128 wz, __m128 inv) {
+    const __m128 t = clamp01(_mm_mul_ps(dot(ex, ey, ez, wx, wy, wz), inv));
+    const __m128 rx = _mm_sub_ps(wx, _mm_mul_ps(t, ex));
+    const __m128 ry = _mm_sub_ps(wy, _mm_mul_ps(t, ey));
+    const __m128 rz = _mm_sub_ps(wz, _mm_mul_ps(t, ez));
+    return dot(rx, ry, rz, rx, ry, rz);
+  };
+  const __m128 abx = ld(p.ab[0]), aby = ld(p.ab[1]), abz = ld(p.ab[2]);
+  const __m128 acx = ld(p.ac[0]), acy = ld(p.ac[1]), acz = ld(p.ac[2]);
+  const __m128 e_ab = seg2(abx, aby, abz, apx, apy, apz, ld(p.inv_len2[0]));
+  const __m128 e_ac = seg2(acx, acy, acz, apx, apy, apz, ld(p.inv_len2[1]));
+  const __m128 e_bc =
+      seg2(_mm_sub_ps(acx, abx), _mm_sub_ps(acy, aby), _mm_sub_ps(acz, abz), _mm_sub_ps(apx, abx),
+           _mm_sub_ps(apy, aby), _mm_sub_ps(apz, abz), ld(p.inv_len2[2]));
+  const __m128 edge = _mm_min_ps(_mm_min_ps(e_ab, e_ac), e_bc);
+  const __m128 dist2 =
+      _mm_or_ps(_mm_and_ps(inside, _mm_mul_ps(plane, plane)), _mm_andnot_ps(inside, edge));
+  _mm_store_ps(d2, dist2);
+  int live = valid & _mm_movemask_ps(_mm_cmplt_ps(dist2, _mm_set1_ps(threshold)));
+  if constexpr (kVisible) {
+    const __m128 facing =
+        dot(ld(p.n[0]), ld(p.n[1]), ld(p.n[2]), _mm_sub_ps(_mm_set1_ps(v[0]), ld(p.a[0])),
+            _mm_sub_ps(_mm_set1_ps(v[1]), ld(p.a[1])), _mm_sub_ps(_mm_set1_ps(v[2]), ld(p.a[2])));
+    live &= _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(-margin)));
+    *surely_visible = _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(margin)));
+  } else {
+    *surely_visible = 0xf;
+  }
+  return live;
+#else
+  int live = 0;
+  *surely_visible = kVisible ? 0 : 0xf;
+  for (int i = 0; i < 4; ++i) {
+    if (!(valid >> i & 1)) continue;
+    Eigen::Vector3f a, ab, ac, n, gb, gc, qq(q[0], q[1], q[2]), vv(v[0], v[1], v[2]);
+    for (int k = 0; k < 3; ++k) {
+      a[k] = p.a[k][i], ab[k] = p.ab[k][i], ac[k] = p.ac[k][i], n[k] = p.n[k][i];
+      gb[k] = p.g_b[k][i], gc[k] = p.g_c[k][i];
+    }
+    const Eigen::Vector3f ap = qq - a;
+    const float sb = gb.dot(ap), sc = gc.dot(ap), plane = n.dot(ap);
+    auto seg = [](const Eigen::Vector3f& e, const Eigen::Vector3f& w, float inv) {
+      const float t = std::clamp(e.dot(w) * inv, 0.0f, 1.0f);
+      return (w - t * e).squaredNorm();
+    };
+    d2[i] = sb >= 0 && sc >= 0 && sb + sc <= 1
+                ? plane * plane
+                : std::min({seg(ab, ap, p.inv_len2[0][i]), seg(ac, ap, p.inv_len2[1][i]),
+                            seg(ac - ab, ap - ab, p.inv_len2[2][i])});
+    bool keep = d2[i] < threshold;
+    if constexpr (kVisible) {
+      keep = keep && n.dot(vv - a) > -margin;
+      if (n.dot(vv - a) > margin) *surely_visible |= 1 << i;
+    }
+    live |= keep ? 1 << i : 0;
+  }
+  return live;
+#endif
+}
+
+// Branch and bound, nearest child first, on single-precision distances compared with thresholds
+// inflated by `tol` (1e-5 of the coordinates' magnitude, while float rounding is ~1e-7 of it), so
+// no triangle that could be nearer than the best so far is skipped. A triangle that passes joins a
+// short candidate list and, if it surely faces the viewpoint, lowers the threshold to its float
+// distance + tol; at the end (or when the list fills up) the candidates still under the threshold
+// are measured in double, with the exact visibility test, and the nearest wins (ties: the first).
+template <bool kVisible>
+MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint) const {
   MeshHit hit;
   hit.surface.found = false;
-  if (nodes_.empty() || culled(nodes_[0], viewpoint)) return hit;
-  double best2 = std::numeric_limits<double>::infinity();
+  if (nodes_.empty()) return hit;
+  const float qf[3] = {static_cast<float>(q.x()), static_cast<float>(q.y()),
+                       static_cast<float>(q.z())};
+  const double tol = 1e-5 * (q.cwiseAbs().maxCoeff() + extent_);
+  float vf[3] = {0.0f, 0.0f, 0.0f}, margin = 0.0f;
+  if constexpr (kVisible) {
+    for (int k = 0; k < 3; ++k) vf[k] = static_cast<float>(viewpoint[k]);
+    margin = static_cast<float>(1e-5 * (viewpoint.cwiseAbs().maxCoeff() + extent_));
+  }
+  auto threshold_for = [tol](double distance) {
+    const double bound = (distance + tol) * (1.0 + 1e-6);
+    return round_up(bound * bound);
+  };
+  float threshold = kInf;  // prune a box or triangle whose float distance^2 is >= this
+  double best2 = std::numeric_limits<double>::infinity();  // exact, over resolved candidates
   int best_tri = -1;
-  Vec3 best_point = Vec3::Zero();
+  Vec3 best_offset = Vec3::Zero();
+
+  struct Candidate {
+    std::int32_t tri;
+    float d2;
+  };
+  constexpr int kMaxCandidates = 32;
+  Candidate cand[kMaxCandidates];
+  int n_cand = 0;
+  // Exact distances of the candidates still under the threshold.
+  auto resolve = [&] {
+    for (int c = 0; c < n_cand; ++c) {
+      if (!(cand[c].d2 < threshold)) continue;
+      const BvhTriangle& t = tris_[cand[c].tri];
+      if constexpr (kVisible) {
+        if (!(t.n.dot(viewpoint - t.a) > 0.0)) continue;  // back-facing (DESIGN "Visibility")
+      }
+      const Vec3 ap = q - t.a;
+      const Vec3 off = closest_offset(t, ap);
+      const double dd = (ap - off).squaredNorm();
+      if (dd < best2) best2 = dd, best_tri = cand[c].tri, best_offset = off;
+    }
+    n_cand = 0;
+    if (best_tri >= 0) threshold = std::min(threshold, threshold_for(std::sqrt(best2)));
+  };
+
   struct Entry {
-    int node;
-    double d2;
+    std::int32_t code;
+    float d2;
   };
   Entry stack[kMaxStack];
   int sp = 0;
-  int node = 0;
+  std::int32_t code = 0;
   for (;;) {
-    const BvhNode& nd = nodes_[node];
-    if (nd.count > 0) {
-      for (int i = nd.index, e = nd.index + nd.count; i < e; ++i) {
-        const BvhTriangle& t = tris_[i];
-        if (!(t.n.dot(viewpoint - t.a) > 0.0)) continue;  // back-facing (DESIGN "Visibility")
-        const Vec3 ap = q - t.a;
-        const double plane = t.n.dot(ap);
-        if (plane * plane >= best2) continue;
-        const Vec3 off = closest_offset(t, ap);
-        const double d2 = (ap - off).squaredNorm();
-        if (d2 < best2) best2 = d2, best_tri = i, best_point = t.a + off;
-      }
-    } else {
-      int l = node + 1, r = nd.index;
-      double dl = box_distance2(nodes_[l], q), dr = box_distance2(nodes_[r], q);
-      if (dl < best2 && culled(nodes_[l], viewpoint)) dl = std::numeric_limits<double>::infinity();
-      if (dr < best2 && culled(nodes_[r], viewpoint)) dr = std::numeric_limits<double>::infinity();
-      if (dr < dl) std::swap(l, r), std::swap(dl, dr);
-      if (dl < best2) {
-        if (dr < best2) stack[sp++] = {r, dr};
-        node = l;
+    alignas(16) float d2[4];
+    if (code >= 0) {
+      const BvhNode4& nd = nodes_[code];
+      int live =
+          child_test<kVisible>(nd, qf[0], qf[1], qf[2], vf[0], vf[1], vf[2], margin, threshold, d2);
+      if (live != 0) {
+        Entry kids[4];
+        int n = 0;
+        while (live != 0) {
+          const int i = __builtin_ctz(static_cast<unsigned>(live));
+          live &= live - 1;
+          kids[n++] = {nd.child[i], d2[i]};
+        }
+        for (int i = 1; i < n; ++i)  // insertion sort, nearest first
+          for (int j = i; j > 0 && kids[j].d2 < kids[j - 1].d2; --j)
+            std::swap(kids[j], kids[j - 1]);
+        for (int i = n - 1; i >= 1; --i) stack[sp++] = kids[i];
+        code = kids[0].code;
         continue;
       }
+    } else {
+      const int packet = (~code) >> 4;
+      int sure = 0;
+      int live = packet_test<kVisible>(packets_[packet], (~code) & 15, qf, vf, margin, threshold,
+                                       d2, &sure);
+      float lowest = kInf;
+      while (live != 0) {
+        const int i = __builtin_ctz(static_cast<unsigned>(live));
+        live &= live - 1;
+        if (n_cand == kMaxCandidates) resolve();
+        cand[n_cand++] = {4 * packet + i, d2[i]};
+        if (sure >> i & 1) lowest = std::min(lowest, d2[i]);
+      }
+      if (lowest < kInf) threshold = std::min(threshold, threshold_for(std::sqrt(lowest) + tol));
     }
-    for (;;) {
+    for (;;) {  // next pending child that can still hold a nearer triangle
       if (sp == 0) {
+        resolve();
         if (best_tri >= 0) {
-          hit.surface = {best_point, tris_[best_tri].n, true};
-          hit.triangle = tris_[best_tri].face;
+          const BvhTriangle& t = tris_[best_tri];
+          hit.surface = {t.a + best_offset, t.n, true};
+          hit.triangle = t.face;
         }
         return hit;
       }
       --sp;
-      if (stack[sp].d2 < best2) break;
+      if (stack[sp].d2 < threshold) break;
     }
-    node = stack[sp].node;
+    code = stack[sp].code;
   }
 }
 

@@ -1,43 +1,70 @@
 // Private: the bounding-volume hierarchy behind TriangleMesh's exact point queries.
 //
-// A binary tree of axis-aligned boxes over the triangles, built top-down with a binned surface-area
-// heuristic, stored depth-first (left child = node + 1) with triangles reordered so each leaf owns
-// a contiguous range. Each node also stores a cone bounding its triangles' normals and a
-// plane-offset term, from which a bound on max_t n_t . (v - a_t) decides that no triangle below it
-// faces the viewpoint v (docs/shapes.md "BVH").
+// A 4-wide tree of axis-aligned boxes (built as a binary tree with a binned surface-area heuristic,
+// then collapsed to 4 children per node) whose leaves are packets of up to 4 triangles. Both levels
+// are evaluated in single precision, 4 lanes at a time and without branches: a node bounds the
+// distance to its 4 children's boxes (and, for closest-visible queries, proves children
+// back-facing from bounds on their normals); a leaf computes the 4 triangles' distances. All of it
+// is only a filter: every float bound is compared with a tolerance larger than its rounding error,
+// and each surviving triangle is measured again in double precision, so the answer is exactly the
+// brute-force one (docs/shapes.md "BVH").
 //
 // Immutable after build(); queries are const and thread-safe.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "ugrasp/shape/triangle_mesh.hpp"
 
 namespace ugrasp::detail {
 
-/// A triangle prepared for closest-point tests: corner a, edges ab and ac, unit normal n, and the
-/// edge dot products the region test (Ericson, Real-Time Collision Detection, 5.1.5) reuses.
+/// A triangle in double precision for the exact test: corner a, edges ab and ac, unit normal n,
+/// and the edge dot products the region test (Ericson, Real-Time Collision Detection, 5.1.5)
+/// reuses.
 struct BvhTriangle {
   Vec3 a, ab, ac, n;
   double ab2, ab_ac, ac2;
   std::int32_t face;  // index into MeshData::triangles
 };
 
-struct BvhNode {
-  Vec3 lo, hi;  // box
-  // Normal cone: every face normal n below satisfies n . axis >= cos_half. cos_half = -1 means
-  // "any direction" (the node is never culled).
-  Vec3 axis;
-  double cos_half = -1.0, sin_half = 0.0;
-  // max over triangles t below of n_t . (centre - a_t), centre = (lo + hi) / 2.
-  double plane_slack = 0.0;
-  std::int32_t index = 0;  // leaf: first triangle; inner node: right child (left is this + 1)
-  std::int32_t count = 0;  // > 0: a leaf with `count` triangles
+/// Four triangles, structure of arrays [axis][lane], single precision, for the branch-free
+/// distance filter: corner a, edges ab and ac, unit normal n, the gradients g_b, g_c of the
+/// barycentric coordinates of b and c (so q projects to a + s ab + t ac with s = g_b . (q - a),
+/// t = g_c . (q - a)), and the inverse squared lengths of ab, ac, bc. Unused lanes are zero; the
+/// leaf's child code says which lanes are used.
+struct alignas(64) TrianglePacket {
+  alignas(16) float a[3][4];
+  alignas(16) float ab[3][4];
+  alignas(16) float ac[3][4];
+  alignas(16) float n[3][4];
+  alignas(16) float g_b[3][4];
+  alignas(16) float g_c[3][4];
+  alignas(16) float inv_len2[3][4];  // ab, ac, bc
+};
+
+/// Four children, structure of arrays [axis][child]. An unused slot has a box at FLT_MAX, whose
+/// squared distance overflows to +inf, so no query reaches it.
+struct alignas(64) BvhNode4 {
+  alignas(16) float lo[3][4];
+  alignas(16) float hi[3][4];
+  // Bounds of the components of the child's face normals, a centre point (the box centre), and
+  // slack >= max_t n_t . (centre - a_t).
+  alignas(16) float nlo[3][4];
+  alignas(16) float nhi[3][4];
+  alignas(16) float centre[3][4];
+  alignas(16) float slack[4];
+  // >= 0: an inner node; < 0 (and != kEmpty): a leaf, ~(packet * 16 + mask of the lanes used);
+  // kEmpty: no child.
+  std::int32_t child[4];
 };
 
 class Bvh {
  public:
+  static constexpr std::int32_t kEmpty = std::numeric_limits<std::int32_t>::min();
+
+  /// leaf_size: triangles per leaf, clamped to [1, 4] (a leaf is one packet).
   void build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
              const std::vector<Vec3>& normals, int leaf_size);
 
@@ -50,11 +77,13 @@ class Bvh {
 
  private:
   friend struct BvhBuilder;
-  /// True when no triangle below `node` can face v (conservative: never culls a visible one).
-  bool culled(const BvhNode& node, const Vec3& viewpoint) const;
+  template <bool kVisible>
+  MeshHit query(const Vec3& q, const Vec3& viewpoint) const;
 
-  std::vector<BvhNode> nodes_;
-  std::vector<BvhTriangle> tris_;  // in leaf order
+  std::vector<BvhNode4> nodes_;
+  std::vector<TrianglePacket> packets_;
+  std::vector<BvhTriangle> tris_;  // 4 per packet, in packet order (unused lanes are zero)
+  double extent_ = 0.0;            // largest |coordinate| of any box: scales the float tolerances
   int depth_ = 0;
 };
 

@@ -108,6 +108,12 @@ TEST(MeshQueries, BumpyBlobMatchesBruteForce) {
   check_against_brute_force(m, 4000, 1);
 }
 
+TEST(MeshQueries, ProjectHorseMatchesBruteForce) {
+  const TriangleMesh m = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  ASSERT_EQ(m.num_triangles(), 152u);
+  check_against_brute_force(m, 4000, 7);
+}
+
 TEST(MeshQueries, IcosphereMatchesBruteForce) {
   const TriangleMesh m = icosphere(3, 0.05);
   ASSERT_EQ(m.num_triangles(), 1280u);

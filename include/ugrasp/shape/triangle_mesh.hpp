@@ -52,7 +52,7 @@ struct MeshOptions {
   double degenerate_relative_area = 1e-10;
   /// Make the orientation consistent and outward (otherwise keep the file's winding).
   bool orient = true;
-  /// Largest number of triangles in a BVH leaf. Range [1, 16]; 4 measured fastest
+  /// Largest number of triangles in a BVH leaf. Range [1, 15]; 4 measured fastest
   /// (docs/shapes.md).
   int leaf_size = 4;
 };
