@@ -129,6 +129,47 @@ TEST(MeshQueries, RealMeshesMatchBruteForce) {
   }
 }
 
+TEST(MeshQueries, QueriesOnTheSurfaceAndFarAway) {
+  // On vertices, edge midpoints and face centroids the distance is 0; far away it is exact too.
+  const TriangleMesh m = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const auto& v = m.vertices();
+  Rng rng(11);
+  for (std::size_t i = 0; i < m.num_triangles(); ++i) {
+    const auto& t = m.triangles()[i];
+    for (const Vec3& x :
+         {v[t[0]], Vec3(0.5 * (v[t[0]] + v[t[1]])), Vec3((v[t[0]] + v[t[1]] + v[t[2]]) / 3.0)}) {
+      EXPECT_LT((m.closest(x).point - x).norm(), 1e-12);
+      const Vec3 eye = x + m.face_normals()[i] * 0.3;  // this face is seen from here
+      EXPECT_LT((m.closest_visible(x, eye).point - x).norm(), 1e-12);
+    }
+  }
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 q = rng.unit_vector() * rng.uniform(1.0, 100.0), eye = rng.unit_vector() * 0.5;
+    EXPECT_NEAR((m.closest(q).point - q).norm(), brute_force(m, q, nullptr).distance, 1e-9);
+    EXPECT_NEAR((m.closest_visible(q, eye).point - q).norm(), brute_force(m, q, &eye).distance,
+                1e-9);
+  }
+}
+
+TEST(MeshQueries, OffsetTinyAndSliverMeshesMatchBruteForce) {
+  // Far from the origin (float coordinates there have 8 mm spacing), tiny (0.1 mm), and made of
+  // needle-like triangles (aspect ratio ~1e5): the float filter must never lose the answer.
+  const TriangleMesh base = blob(10, 9, 0.03, 0.25);
+  std::vector<Vec3> shifted = base.vertices();
+  for (Vec3& p : shifted) p += Vec3(1e5, -2e5, 3e4);
+  check_against_brute_force(TriangleMesh(shifted, base.triangles(), "offset"), 500, 12);
+  check_against_brute_force(base.scaled(1e-3), 500, 13);
+  std::vector<Vec3> fan{{0, 0, 0}};
+  std::vector<TriangleMesh::Triangle> tris;
+  const int spokes = 400;
+  for (int i = 0; i <= spokes; ++i) {  // a thin fan: triangles 1e-5 rad wide, 5 cm long
+    const double a = 1e-5 * i;
+    fan.push_back(Vec3(0.05 * std::cos(a), 0.05 * std::sin(a), 0.001 * std::sin(40.0 * i)));
+    if (i > 0) tris.push_back({0, i, i + 1});
+  }
+  check_against_brute_force(TriangleMesh(fan, tris, "slivers"), 500, 14);
+}
+
 TEST(MeshQueries, LeafSizesGiveTheSameAnswers) {
   Rng rng(4);
   std::vector<TriangleMesh> variants;
