@@ -50,7 +50,7 @@ struct RobotModel {
   std::vector<std::string> chain_names() const;
 };
 
-/// Reads and validates a model file. `label` (default: the path) prefixes error messages.
+/// Reads and validates a model file; error messages start with `path`.
 RobotModel load_robot_model(const std::string& path);
 /// Same from YAML text; `label` names the source in error messages.
 RobotModel parse_robot_model(const std::string& yaml_text, const std::string& label);
