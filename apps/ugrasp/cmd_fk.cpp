@@ -1,12 +1,14 @@
 // `ugrasp fk`: forward kinematics of one chain of a robot model (DESIGN "Command line").
 //
-//   ugrasp fk [--robot FILE] --chain NAME --joints Q1,... [--degrees] [--all] [--clamp] [-o FILE]
+//   ugrasp fk [--robot FILE] --chain NAME --joints Q1,... [--degrees] [--all]
+//             [--clamp | --ignore-limits] [-o FILE]
 //
 // Prints {"position": [x,y,z], "orientation": [w,x,y,z]} of the chain's tip (the palm for an arm,
 // the camera optical frame for an eye, the fingertip in the palm frame for "<hand>.<finger>"),
 // and with --all every link frame. Joints outside their box are an error (exit 2) naming the
-// joint, unless --clamp, which clamps them and warns on stderr. Violated linear constraints (the
-// iCub's shoulder/forearm constraints, coupled link limits) only warn: the pose is still defined.
+// joint, unless --clamp (clamp them, warn on stderr) or --ignore-limits (use them as given, warn).
+// Violated linear constraints (the iCub's shoulder/forearm constraints, coupled link limits) only
+// warn: the pose is still defined.
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -27,7 +29,7 @@ std::string format_angle(double rad, bool degrees) {
 
 struct FkArgs {
   std::string robot, chain, joints, output;
-  bool degrees = false, all = false, clamp = false;
+  bool degrees = false, all = false, clamp = false, ignore_limits = false;
 };
 
 int run_fk(const FkArgs& a) {
@@ -44,11 +46,19 @@ int run_fk(const FkArgs& a) {
                             ") = " + format_angle(q[j], a.degrees) + " is outside [" +
                             format_angle(spec.min, a.degrees) + ", " +
                             format_angle(spec.max, a.degrees) + "]";
-    if (!a.clamp) throw InputError("--joints", msg + " (use --clamp to clamp)");
+    if (a.ignore_limits) {
+      std::cerr << "ugrasp fk: warning: " << msg << "; used as given (--ignore-limits)\n";
+      warnings.push_back(msg + "; used as given");
+      continue;
+    }
+    if (!a.clamp)
+      throw InputError("--joints", msg + " (use --clamp to clamp, --ignore-limits to use it)");
     std::cerr << "ugrasp fk: warning: " << msg << "; clamped\n";
     warnings.push_back(msg + "; clamped");
   }
-  q = chain.clamp(q);
+  if (a.clamp && a.ignore_limits)
+    throw InputError("--clamp", "and --ignore-limits exclude each other");
+  if (!a.ignore_limits) q = chain.clamp(q);
   for (const auto& c : chain.all_constraints()) {
     const double s = c.coefficients.dot(q);
     if (s >= c.min - 1e-9 && s <= c.max + 1e-9) continue;
@@ -105,6 +115,9 @@ CommandRegistration reg(
       app.add_flag("--all", args->all, "Also print every link frame");
       app.add_flag("--clamp", args->clamp,
                    "Clamp joints outside their limits (with a warning) instead of failing");
+      app.add_flag("--ignore-limits", args->ignore_limits,
+                   "Use joints outside their limits as given (with a warning), e.g. the all-zero "
+                   "reference posture of the iCub arm (elbow 0 < 5.5 deg)");
       app.add_option("-o,--output", args->output, "Write the JSON here (default stdout)");
       return [args] { return run_fk(*args); };
     },

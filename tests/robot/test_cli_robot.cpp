@@ -95,6 +95,17 @@ TEST(CliFk, BadInputExitsTwo) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["joints"][6].get<double>(), 5.5 * test::kDeg, 1e-15);
   EXPECT_EQ(j["warnings"].size(), 1u);
+  // --ignore-limits: the all-zero reference posture of icub.md (elbow 0 < 5.5 deg).
+  r = run("fk " + kRobot + " --chain right_arm --ignore-limits --joints 0,0,0,0,0,0,0,0,0,0");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("used as given"));
+  const auto z = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(z["position"][0].get<double>(), -0.01082, 5e-6);
+  EXPECT_NEAR(z["position"][1].get<double>(), 0.08414, 5e-6);
+  EXPECT_NEAR(z["position"][2].get<double>(), -0.18078, 5e-6);
+  r = run("fk " + kRobot +
+          " --chain right_arm --ignore-limits --clamp --joints 0,0,0,0,0,0,0,0,0,0");
+  EXPECT_EQ(r.code, 2);
   r = run("fk " + kRobot + " --chain right_leg --joints 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("no chain 'right_leg'"));
