@@ -37,7 +37,7 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/ugrasp/versi
 
 # Library components, one per pipeline stage (see docs/architecture.md).
 ugrasp_add_component(core)
-ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl assimp::assimp)
+ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl assimp::assimp Qhull::qhull_r)
 ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json PRIVATE_DEPS yaml-cpp)
 ugrasp_add_component(synth DEPS shape io)
 ugrasp_add_component(estimate DEPS shape)

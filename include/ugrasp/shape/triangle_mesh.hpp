@@ -124,6 +124,10 @@ class TriangleMesh {
   TriangleMesh scaled(double factor) const;
   /// The same geometry with a declared symmetry group (the caller vouches for it).
   TriangleMesh with_symmetry(Symmetry symmetry) const;
+  /// The convex hull of the vertices as a closed, outward, triangulated mesh (Qhull; coplanar
+  /// hull facets are split into triangles). Throws std::invalid_argument when the vertices are
+  /// coplanar (no solid hull). The source name gets a " (convex hull)" suffix.
+  TriangleMesh convex_hull() const;
 
   // --- geometry after cleaning -----------------------------------------------------------------
   const std::vector<Vec3>& vertices() const;
