@@ -21,9 +21,8 @@ namespace {
 
 struct IkArgs {
   std::string robot, chain, pose, initial, output;
-  int solutions = 1;
-  int attempts = 0;  // 0: max(IkOptions default, 8 K)
-  std::uint64_t seed = 1;
+  std::string solutions = "1", seed = "1";
+  std::string attempts;  // empty: max(IkOptions default, 8 K)
   bool degrees = false;
 };
 
@@ -31,15 +30,15 @@ int run_ik(const IkArgs& a) {
   const robot::RobotModel model = load_robot(a.robot);
   const robot::KinematicChain& chain = model.chain(a.chain);
   const Pose target = io::parse_pose(a.pose, "--pose");
-  if (a.solutions < 1 || a.solutions > 1000)
-    throw InputError("--solutions", "must be in 1..1000, got " + std::to_string(a.solutions));
-  if (a.attempts < 0 || a.attempts > 100000)
-    throw InputError("--attempts", "must be in 1..100000, got " + std::to_string(a.attempts));
+  const int solutions = static_cast<int>(parse_whole(a.solutions, 1, 1000, "--solutions"));
+  const std::uint64_t seed = parse_whole(a.seed, 0, UINT64_MAX, "--seed");
 
   robot::IkOptions opt;
-  opt.solutions = a.solutions;
-  opt.seed = a.seed;
-  opt.max_attempts = a.attempts > 0 ? a.attempts : std::max(opt.max_attempts, 8 * a.solutions);
+  opt.solutions = solutions;
+  opt.seed = seed;
+  opt.max_attempts = a.attempts.empty()
+                         ? std::max(opt.max_attempts, 8 * solutions)
+                         : static_cast<int>(parse_whole(a.attempts, 1, 100000, "--attempts"));
   if (!a.initial.empty()) {
     opt.initial = parse_joints(a.initial, chain, a.degrees, "--initial");
     if (chain.joint_limit_violation(*opt.initial) > 1e-12)
@@ -63,7 +62,7 @@ int run_ik(const IkArgs& a) {
   out["robot"] = model.file;
   out["chain"] = a.chain;
   out["target"] = io::pose_to_json(target);
-  out["seed"] = a.seed;
+  out["seed"] = seed;
   out["angle_unit"] = a.degrees ? "deg" : "rad";
   nlohmann::json names = nlohmann::json::array();
   for (const auto& j : chain.joints()) names.push_back(j.name);
@@ -79,9 +78,9 @@ int run_ik(const IkArgs& a) {
   }
   out["solutions"] = sols;
   out["attempts"] = result.attempts;
-  if (static_cast<int>(result.solutions.size()) < a.solutions)
+  if (static_cast<int>(result.solutions.size()) < solutions)
     std::cerr << "ugrasp ik: warning: found " << result.solutions.size()
-              << " distinct solutions of " << a.solutions << " asked for\n";
+              << " distinct solutions of " << solutions << " asked for\n";
   io::write_output(a.output, out.dump(2) + "\n");
   return 0;
 }

@@ -2,6 +2,7 @@
 // joint vectors typed on the command line (radians, or degrees with --degrees).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -36,6 +37,22 @@ inline std::string default_robot_path() {
 
 inline robot::RobotModel load_robot(const std::string& path) {
   return robot::load_robot_model(path.empty() ? default_robot_path() : path);
+}
+
+/// A whole number in [lo, hi] written with digits only (CLI11 would wrap "-1" to 2^64 - 1).
+inline std::uint64_t parse_whole(const std::string& text, std::uint64_t lo, std::uint64_t hi,
+                                 const std::string& option) {
+  const std::string range = " (" + std::to_string(lo) + ".." + std::to_string(hi) + ")";
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+    throw InputError(option, "'" + text + "' is not a whole number" + range);
+  std::uint64_t v = 0;
+  for (char c : text) {
+    const std::uint64_t digit = static_cast<std::uint64_t>(c - '0');
+    if (v > (hi - digit) / 10) throw InputError(option, "'" + text + "' is out of range" + range);
+    v = 10 * v + digit;
+  }
+  if (v < lo) throw InputError(option, "'" + text + "' is out of range" + range);
+  return v;
 }
 
 /// "q1,q2,..." with exactly chain.num_joints() values, converted to radians.

@@ -191,6 +191,13 @@ TEST(CliIk, BadInputExitsTwo) {
   r = run("ik " + kRobot + " --chain right_arm --solutions 0 --pose -0.3,0.2,0.0,1,0,0,0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--solutions"));
+  r = run("ik " + kRobot + " --chain right_arm --seed -1 --pose -0.3,0.2,0.0,1,0,0,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--seed: '-1' is not a whole number"));
+  r = run("ik " + kRobot +
+          " --chain right_arm --attempts 99999999999999999999999 --pose 0,0,0,1,0,0,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("out of range"));
   r = run("ik " + kRobot + " --chain right_arm --initial 0,0 --pose -0.3,0.2,0.0,1,0,0,0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--initial"));
