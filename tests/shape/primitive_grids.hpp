@@ -7,6 +7,7 @@
 
 #include "ugrasp/shape/box.hpp"
 #include "ugrasp/shape/cylinder.hpp"
+#include "ugrasp/shape/sphere.hpp"
 
 namespace ugrasp::test {
 
@@ -58,6 +59,25 @@ inline SurfaceGrid cylinder_grid(const Cylinder& c, int n_phi, int n_z, int n_r)
   }
   const double arc = 2.0 * kPi * r / n_phi;
   g.covering_radius = 0.5 * std::max(std::hypot(arc, 2.0 * h / n_z), std::hypot(arc, r / n_r));
+  return g;
+}
+
+/// Latitude-longitude grid: n_theta bands from pole to pole, n_phi meridians.
+inline SurfaceGrid sphere_grid(const Sphere& s, int n_theta, int n_phi) {
+  SurfaceGrid g;
+  const double r = s.radius();
+  for (int i = 0; i <= n_theta; ++i) {
+    const double theta = kPi * i / n_theta;
+    for (int j = 0; j < n_phi; ++j) {
+      const double phi = 2.0 * kPi * j / n_phi;
+      const Vec3 d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                   std::cos(theta));
+      g.points.push_back({r * d, d, true});
+    }
+  }
+  // A cell is at most r dtheta by r dphi (at the equator); its points are within half the
+  // diagonal of a corner (chords are shorter than arcs).
+  g.covering_radius = 0.5 * r * std::hypot(kPi / n_theta, 2.0 * kPi / n_phi);
   return g;
 }
 

@@ -43,6 +43,10 @@ template <class S>
 double surface_residual(const S& s, const Vec3& x);
 
 template <>
+double surface_residual(const Sphere& s, const Vec3& x) {
+  return std::abs(x.norm() - s.radius());
+}
+template <>
 double surface_residual(const Box& b, const Vec3& x) {
   const Vec3 e = x.cwiseAbs() - b.half_extents();
   return std::max(std::abs(e.maxCoeff()), std::max(0.0, e.maxCoeff()));
@@ -90,6 +94,13 @@ void check_against_grid(const S& shape, const SurfaceGrid& grid, std::uint64_t s
 }
 
 }  // namespace
+
+TEST(Sphere, ClosestAndClosestVisibleMatchBruteForceGrid) {
+  const Sphere s(0.02);
+  const SurfaceGrid g = ugrasp::test::sphere_grid(s, 250, 500);
+  ASSERT_LT(g.covering_radius, 0.0005);
+  check_against_grid(s, g, 10, 2000);
+}
 
 TEST(Box, ClosestAndClosestVisibleMatchBruteForce) {
   const Box b(0.055, 0.035, 0.085);
