@@ -201,7 +201,7 @@ Transform KinematicChain::tip_and_jacobian(const JointVector& q, Jacobian& jac) 
   if (identity_coupling_) return tip_and_link_jacobian(q, jac);
   Jacobian jl;
   const Transform t = tip_and_link_jacobian(link_angles(q), jl);
-  jac.noalias() = jl * coupling_;  // chain rule: ∂x/∂q = ∂x/∂q_link · C
+  jac.noalias() = jl.lazyProduct(coupling_);  // chain rule: ∂x/∂q = ∂x/∂q_link · C
   return t;
 }
 

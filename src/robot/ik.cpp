@@ -187,7 +187,7 @@ class StartSolver {
         Jacobian jp = js;
         if (active.size > 0)
           for (int r = 0; r < 6; ++r) jp.row(r) = active.project(js.row(r).transpose()).transpose();
-        Mat6 m = jp * jp.transpose();
+        Mat6 m = jp.lazyProduct(jp.transpose());  // small: no GEMM path
         m.diagonal().array() += mu;
         const Vec6 y = m.llt().solve(err.e);
         dq = jp.transpose() * y;
