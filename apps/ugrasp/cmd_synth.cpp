@@ -93,7 +93,7 @@ int run_synth(const SynthArgs& a) {
   synth::SynthOptions o;
   o.points = static_cast<std::size_t>(parse_count(a.points, "--points"));
   if (o.points == 0) throw InputError("--points", "must be at least 1");
-  if (o.points > 100000000) throw InputError("--points", "must be at most 100000000");
+  if (o.points > 10000000) throw InputError("--points", "must be at most 10000000");
   o.sigma = parse_number(a.sigma, "--sigma");
   if (o.sigma < 0) throw InputError("--sigma", "must be >= 0 (metres)");
   o.depth_stretch = parse_number(a.depth_stretch, "--depth-stretch");

@@ -20,7 +20,7 @@ void validate(const SynthOptions& o, const Pose& pose, const Vec3& viewpoint) {
     throw InputError("synth", field + " " + what);
   };
   if (o.points == 0) bad("points", "must be at least 1");
-  if (o.points > 100000000) bad("points", "must be at most 10^8");
+  if (o.points > 10000000) bad("points", "must be at most 10^7");
   if (!(o.sigma >= 0.0) || !std::isfinite(o.sigma)) bad("sigma", "must be >= 0 and finite");
   if (!(o.depth_stretch > 0.0) || !std::isfinite(o.depth_stretch))
     bad("depth_stretch", "must be positive and finite");

@@ -516,3 +516,76 @@ TEST(BadInput, HugeDeclaredCountsDoNotAllocate) {
 
 }  // namespace
 }  // namespace ugrasp
+
+namespace ugrasp {
+namespace {
+
+// Random corruptions of valid files (byte changes, truncations, duplicated spans) must give a
+// cloud or an InputError: never a crash, a hang or another exception (run under ASan/UBSan in CI).
+TEST(BadInput, CorruptedFilesOnlyEverThrowInputError) {
+  PointCloud c = random_cloud(40, 11);
+  c.viewpoint = Pose(Quat::Identity(), Vec3(0.1, 0.2, 0.3));
+  std::vector<std::pair<io::CloudFormat, std::string>> seeds;
+  for (bool binary : {true, false})
+    for (bool dbl : {true, false}) {
+      io::CloudWriteOptions o;
+      o.binary = binary;
+      o.double_precision = dbl;
+      seeds.emplace_back(io::CloudFormat::kPly,
+                         io::format_point_cloud(c, io::CloudFormat::kPly, o));
+      seeds.emplace_back(io::CloudFormat::kPcd,
+                         io::format_point_cloud(c, io::CloudFormat::kPcd, o));
+    }
+  seeds.emplace_back(io::CloudFormat::kXyz, io::format_point_cloud(c, io::CloudFormat::kXyz));
+  // A PLY with faces, so that list lengths get corrupted too.
+  std::string faces =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  for (int i = 0; i < 9; ++i) put<float>(faces, 0.1f * static_cast<float>(i));
+  for (int f = 0; f < 2; ++f) {
+    put<std::uint8_t>(faces, 3);
+    for (int k = 0; k < 3; ++k) put<std::int32_t>(faces, k);
+  }
+  seeds.emplace_back(io::CloudFormat::kPly, faces);
+
+  Rng rng(2024);
+  int parsed = 0, rejected = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
+    const auto& [format, original] = seeds[rng.below(seeds.size())];
+    std::string s = original;
+    const int edits = 1 + static_cast<int>(rng.below(4));
+    for (int e = 0; e < edits && !s.empty(); ++e) {
+      const std::size_t at = rng.below(s.size());
+      switch (rng.below(5)) {
+        case 0:
+          s[at] = static_cast<char>(rng.below(256));
+          break;
+        case 1:
+          s[at] = "0123456789 -.e\nnaif,#"[rng.below(21)];
+          break;
+        case 2:
+          s.resize(at);
+          break;
+        case 3:
+          s.insert(at, s.substr(rng.below(s.size()), rng.below(16)));
+          break;
+        default:
+          s.erase(at, rng.below(8));
+      }
+    }
+    try {
+      const PointCloud r = io::parse_point_cloud(s, format, "fuzz");
+      for (const Vec3& p : r.points) ASSERT_TRUE(p.allFinite());
+      ++parsed;
+    } catch (const InputError& e) {
+      ASSERT_THAT(std::string(e.what()), HasSubstr("fuzz"));
+      ++rejected;
+    }
+  }
+  // Both outcomes occur (a test that cannot fail would show only one).
+  EXPECT_GT(parsed, 100);
+  EXPECT_GT(rejected, 1000);
+}
+
+}  // namespace
+}  // namespace ugrasp

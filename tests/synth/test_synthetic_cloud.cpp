@@ -422,3 +422,16 @@ TEST(SyntheticCloud, TruthRecordRoundTrips) {
 
 }  // namespace
 }  // namespace ugrasp
+
+// Every shipped shape instantiates the generator (Sophus-style explicit instantiation).
+namespace ugrasp::synth {
+template SyntheticCloud make_synthetic_cloud<Sphere>(const Sphere&, const Pose&, const Vec3&,
+                                                     const SynthOptions&);
+template SyntheticCloud make_synthetic_cloud<Cylinder>(const Cylinder&, const Pose&, const Vec3&,
+                                                       const SynthOptions&);
+template SyntheticCloud make_synthetic_cloud<Box>(const Box&, const Pose&, const Vec3&,
+                                                  const SynthOptions&);
+template SyntheticCloud make_synthetic_cloud<TriangleMesh>(const TriangleMesh&, const Pose&,
+                                                           const Vec3&, const SynthOptions&);
+static_assert(detail::TriangleSoup<TriangleMesh> && !detail::TriangleSoup<Box>);
+}  // namespace ugrasp::synth

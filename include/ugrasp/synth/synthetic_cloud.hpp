@@ -8,7 +8,7 @@
 //     that is visible from the viewpoint v (object frame): n . (v - x) > 0 (DESIGN
 //     "Visibility"), and, when `occlusion` is on and the shape is a triangle mesh, not hidden:
 //     the open segment from x to v crosses no triangle (exact ray-triangle tests; convex shapes
-//     need none).
+//     need none; other user shapes get the facing test only).
 //  3. Its density over that visible surface is proportional to
 //        w(x) = exp( kd * (n . b) + kv * (n . u(x)) ),   u(x) = (v - x) / |v - x|,
 //     b = bias.direction (object frame), kd = bias.direction_strength, kv = bias.view_strength.
@@ -35,6 +35,7 @@
 
 #include <array>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -61,7 +62,7 @@ struct DensityBias {
 };
 
 struct SynthOptions {
-  /// M, the number of measurements (>= 1). The paper's clouds have 8-25 points (§5.3).
+  /// M, the number of measurements, in [1, 10^7]. The paper's clouds have 8-25 points (§5.3).
   std::size_t points = 20;
   /// Noise standard deviation per axis, metres (>= 0). 0.005 is the paper's C (DESIGN "Sensor
   /// noise", §5.2 Eq. (11)); 0 gives the paper's noise-free "perfect measurements" (§5.4).
@@ -128,10 +129,12 @@ void validate(const SynthOptions& o, const Pose& pose, const Vec3& viewpoint);
 /// Outlier slots: `count` distinct indices of [0, total), ascending.
 std::vector<std::size_t> choose_outlier_slots(std::size_t total, std::size_t count, Rng rng);
 
+/// A shape that exposes its triangles (ugrasp::TriangleMesh, or a user's mesh type): such shapes
+/// get the exact occlusion test.
 template <class S>
 concept TriangleSoup = requires(const S& s) {
-  s.vertices();
-  s.triangles();
+  { s.vertices() } -> std::convertible_to<const std::vector<Vec3>&>;
+  { s.triangles() } -> std::convertible_to<const std::vector<std::array<std::int32_t, 3>>&>;
 };
 
 }  // namespace detail
