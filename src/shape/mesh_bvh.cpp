@@ -405,6 +405,18 @@ inline int packet_test(const TrianglePacket& p, int valid, const float* q, const
     return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
   };
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  // Visibility first: a packet whose triangles all face away costs no distance computation.
+  int facing_mask = valid;
+  if constexpr (kVisible) {
+    const __m128 facing =
+        dot(ld(p.n[0]), ld(p.n[1]), ld(p.n[2]), _mm_sub_ps(_mm_set1_ps(v[0]), ld(p.a[0])),
+            _mm_sub_ps(_mm_set1_ps(v[1]), ld(p.a[1])), _mm_sub_ps(_mm_set1_ps(v[2]), ld(p.a[2])));
+    facing_mask &= _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(-margin)));
+    *surely_visible = _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(margin)));
+    if (facing_mask == 0) return 0;
+  } else {
+    *surely_visible = 0xf;
+  }
   auto clamp01 = [&](__m128 x) { return _mm_min_ps(_mm_max_ps(x, zero), one); };
   const __m128 apx = _mm_sub_ps(_mm_set1_ps(q[0]), ld(p.a[0]));
   const __m128 apy = _mm_sub_ps(_mm_set1_ps(q[1]), ld(p.a[1]));
@@ -434,15 +446,7 @@ inline int packet_test(const TrianglePacket& p, int valid, const float* q, const
       _mm_or_ps(_mm_and_ps(inside, _mm_mul_ps(plane, plane)), _mm_andnot_ps(inside, edge));
   _mm_store_ps(d2, dist2);
   int live = valid & _mm_movemask_ps(_mm_cmplt_ps(dist2, _mm_set1_ps(threshold)));
-  if constexpr (kVisible) {
-    const __m128 facing =
-        dot(ld(p.n[0]), ld(p.n[1]), ld(p.n[2]), _mm_sub_ps(_mm_set1_ps(v[0]), ld(p.a[0])),
-            _mm_sub_ps(_mm_set1_ps(v[1]), ld(p.a[1])), _mm_sub_ps(_mm_set1_ps(v[2]), ld(p.a[2])));
-    live &= _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(-margin)));
-    *surely_visible = _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(margin)));
-  } else {
-    *surely_visible = 0xf;
-  }
+  if constexpr (kVisible) live &= facing_mask;
   return live;
 #else
   int live = 0;

@@ -4,11 +4,14 @@
 //
 //   ugrasp_bench_shape_queries --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// Two query distributions, in the shape's frame:
-//   near:   a surface point plus N(0, (5 mm)^2 I) noise -- the sensor model of DESIGN, what the
-//           likelihood evaluates once the Scaling Series has zoomed in;
+// Three query distributions, in the shape's frame, each with its own viewpoint: a camera 0.3-0.6 m
+// away in a random direction (the iCub's reach):
+//   seen:   a surface point visible from that viewpoint plus N(0, (5 mm)^2 I) noise -- a stereo
+//           point (DESIGN's sensor model) under a pose hypothesis close to the truth, what the
+//           likelihood evaluates most once the Scaling Series has zoomed in;
+//   near:   any surface point plus the same noise (half of them behind the object as seen from
+//           the viewpoint: a wrong orientation hypothesis);
 //   spread: uniform in a ball of twice the bounding radius -- the first, coarse iterations.
-// Viewpoints: a camera 0.3-0.6 m away in a random direction (the iCub's reach), one per query.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -25,26 +28,34 @@ struct Query {
   Vec3 q, eye;
 };
 
+enum class Spread { kSeen, kNear, kSpread };
+
 template <class S>
-std::vector<Query> make_queries(const S& shape, bool near, std::uint64_t seed) {
+std::vector<Query> make_queries(const S& shape, Spread spread, std::uint64_t seed) {
   Rng rng(seed);
   std::vector<Query> out(4096);
   const Vec3 c = shape.bounding_box().center();
   for (auto& x : out) {
-    if (near) {
-      x.q =
-          shape.sample_surface(rng).point + 0.005 * Vec3(rng.normal(), rng.normal(), rng.normal());
-    } else {
-      x.q = c + rng.in_ball(2.0 * shape.bounding_radius());
-    }
     x.eye = c + rng.unit_vector() * rng.uniform(0.3, 0.6);
+    const Vec3 noise = 0.005 * Vec3(rng.normal(), rng.normal(), rng.normal());
+    switch (spread) {
+      case Spread::kSeen:
+        x.q = sample_visible(shape, x.eye, rng).point + noise;
+        break;
+      case Spread::kNear:
+        x.q = shape.sample_surface(rng).point + noise;
+        break;
+      case Spread::kSpread:
+        x.q = c + rng.in_ball(2.0 * shape.bounding_radius());
+        break;
+    }
   }
   return out;
 }
 
 template <class S>
-void run(benchmark::State& state, const S& shape, bool visible, bool near) {
-  const std::vector<Query> queries = make_queries(shape, near, 42);
+void run(benchmark::State& state, const S& shape, bool visible, Spread spread) {
+  const std::vector<Query> queries = make_queries(shape, spread, 42);
   std::size_t i = 0;
   for (auto _ : state) {
     const Query& x = queries[i++ & 4095];
@@ -86,12 +97,14 @@ const TriangleMesh& icosphere5120() {  // convex, 5120 triangles, radius 4 cm
 
 template <class S>
 void register_shape(const std::string& name, const S& (*get)()) {
+  const std::pair<Spread, const char*> spreads[] = {
+      {Spread::kSeen, "/seen"}, {Spread::kNear, "/near"}, {Spread::kSpread, "/spread"}};
   for (bool visible : {false, true})
-    for (bool near : {true, false}) {
-      const std::string label =
-          name + (visible ? "/closest_visible" : "/closest") + (near ? "/near" : "/spread");
-      benchmark::RegisterBenchmark(label.c_str(), [get, visible, near](benchmark::State& st) {
-        run(st, get(), visible, near);
+    for (const auto& [spread, tag] : spreads) {
+      const std::string label = name + (visible ? "/closest_visible" : "/closest") + tag;
+      const Spread which = spread;
+      benchmark::RegisterBenchmark(label.c_str(), [get, visible, which](benchmark::State& st) {
+        run(st, get(), visible, which);
       });
     }
 }
