@@ -74,7 +74,7 @@ const Sphere& ball() {
   return s;
 }
 const Cylinder& glue_stick() {
-  static const Cylinder c(0.011, 0.09);
+  static const Cylinder c(0.014, 0.1);  // data/objects/glue_stick.yaml
   return c;
 }
 const Box& box() {
