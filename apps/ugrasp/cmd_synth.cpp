@@ -4,8 +4,8 @@
 //
 // Bad input exits 2 naming the option; nothing is written unless everything succeeded (both
 // files are written atomically, and the truth file is removed again if the cloud cannot be).
-#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -34,18 +34,6 @@ struct SynthArgs {
   std::string output, truth;
 };
 
-double parse_number(const std::string& text, const std::string& option) {
-  return io::parse_numbers(text, 1, option)[0];
-}
-
-std::uint64_t parse_count(const std::string& text, const std::string& option) {
-  std::uint64_t v = 0;
-  const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size())
-    throw InputError(option, "'" + text + "' is not a non-negative integer");
-  return v;
-}
-
 // --bias X,Y,Z[,K] (direction in the object frame, strength K, default 3) or --bias view[,K]
 // (toward the viewpoint, default 2); each kind at most once.
 void parse_bias(const std::vector<std::string>& values, synth::DensityBias& bias) {
@@ -58,7 +46,7 @@ void parse_bias(const std::vector<std::string>& values, synth::DensityBias& bias
       bias.view_strength = 2.0;
       if (v.size() > 4) {
         if (v[4] != ',') throw InputError(what, "expected view or view,K");
-        bias.view_strength = parse_number(v.substr(5), what + " (K)");
+        bias.view_strength = io::parse_number(v.substr(5), what + " (K)");
       }
       if (bias.view_strength < 0) throw InputError(what, "strength K must be >= 0");
       continue;
@@ -91,24 +79,27 @@ int run_synth(const SynthArgs& a) {
   const Pose pose = io::parse_pose(a.pose, "--pose");
   const Vec3 viewpoint = io::parse_vec3(a.viewpoint, "--viewpoint");
   synth::SynthOptions o;
-  o.points = static_cast<std::size_t>(parse_count(a.points, "--points"));
-  if (o.points == 0) throw InputError("--points", "must be at least 1");
-  if (o.points > 10000000) throw InputError("--points", "must be at most 10000000");
-  o.sigma = parse_number(a.sigma, "--sigma");
+  o.points = static_cast<std::size_t>(io::parse_count(a.points, 1, 10000000, "--points"));
+  o.sigma = io::parse_number(a.sigma, "--sigma");
   if (o.sigma < 0) throw InputError("--sigma", "must be >= 0 (metres)");
-  o.depth_stretch = parse_number(a.depth_stretch, "--depth-stretch");
+  o.depth_stretch = io::parse_number(a.depth_stretch, "--depth-stretch");
   if (!(o.depth_stretch > 0)) throw InputError("--depth-stretch", "must be positive");
-  o.outlier_fraction = parse_number(a.outliers, "--outliers");
+  o.outlier_fraction = io::parse_number(a.outliers, "--outliers");
   if (!(o.outlier_fraction >= 0 && o.outlier_fraction <= 1))
     throw InputError("--outliers", "must be a fraction in [0, 1]");
-  o.outlier_margin = parse_number(a.outlier_margin, "--outlier-margin");
-  if (o.outlier_margin < 0) throw InputError("--outlier-margin", "must be >= 0 (metres)");
+  o.outlier_margin = io::parse_number(a.outlier_margin, "--outlier-margin");
+  if (!(o.outlier_margin >= 0 && o.outlier_margin <= 100))
+    throw InputError("--outlier-margin", "must be in [0, 100] (metres)");
   parse_bias(a.bias, o.bias);
-  o.seed = parse_count(a.seed, "--seed");
+  o.seed = io::parse_count(a.seed, 0, UINT64_MAX, "--seed");
   o.occlusion = !a.no_occlusion;
   const std::string truth_path = a.truth.empty() ? default_truth_path(a.output) : a.truth;
   if (std::filesystem::path(truth_path) == std::filesystem::path(a.output))
     throw InputError("--truth", "must differ from the cloud file");
+  // Both outputs are checked before either is written (a bad --truth directory must not leave
+  // a new cloud behind, nor a bad -o directory a new truth file).
+  io::check_output_path(a.output);
+  io::check_output_path(truth_path);
   const AnyShape shape = io::load_shape(a.shape, "--shape");
 
   synth::SyntheticCloud cloud = std::visit(
@@ -127,7 +118,12 @@ int run_synth(const SynthArgs& a) {
   io::CloudWriteOptions wo;
   wo.binary = !a.ascii;
   wo.double_precision = a.double_precision;
-  const std::string cloud_bytes = io::format_point_cloud(pc, format, wo);
+  std::string cloud_bytes;
+  try {
+    cloud_bytes = io::format_point_cloud(pc, format, wo);
+  } catch (const InputError& e) {  // e.g. a coordinate beyond float range: name the file
+    throw InputError(a.output, std::string(e.what()) + " (--double writes doubles)");
+  }
   // The truth names the cloud by file name when both sit in the same directory.
   namespace fs = std::filesystem;
   const fs::path cloud_abs = fs::absolute(a.output), truth_abs = fs::absolute(truth_path);

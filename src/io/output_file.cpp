@@ -12,26 +12,39 @@
 
 namespace ugrasp::io {
 
-void write_file_atomically(const std::string& path, const std::string& contents) {
+void check_output_path(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path target(path);
+  std::error_code ec;
+  const fs::path dir = target.parent_path();
+  if (!dir.empty() && !fs::is_directory(dir, ec))
+    throw InputError(path, "cannot open for writing: directory '" + dir.string() + "' " +
+                               (fs::exists(dir, ec) ? "is not a directory" : "does not exist"));
+  if (fs::is_directory(target, ec)) throw InputError(path, "cannot write: it is a directory");
+}
+
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  namespace fs = std::filesystem;
+  check_output_path(path);
+  const fs::path target(path);
   const fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path, "cannot open for writing");
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.flush();
     if (!out) {
-      std::error_code ec;
+      out.close();
       fs::remove(tmp, ec);
       throw InputError(path, "write failed");
     }
   }
-  std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove() reuses ec
     fs::remove(tmp, ec);
-    throw InputError(path, "cannot replace file: " + ec.message());
+    throw InputError(path, "cannot replace file: " + why);
   }
 }
 

@@ -117,7 +117,11 @@ bool parse_u64(std::string_view tok, std::uint64_t& v) {
 
 std::string quoted(std::string_view s) {
   std::string out = "'";
-  for (char c : s.substr(0, 40)) out += (static_cast<unsigned char>(c) < 32 ? '?' : c);
+  // Control and non-ASCII bytes (binary garbage, broken UTF-8) print as '?'.
+  for (char c : s.substr(0, 40)) {
+    const auto u = static_cast<unsigned char>(c);
+    out += (u < 32 || u > 126) ? '?' : c;
+  }
   if (s.size() > 40) out += "...";
   return out + "'";
 }
@@ -155,6 +159,40 @@ void append_le(std::string& out, T v) {
   if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1)
     std::reverse(b, b + sizeof(T));
   out.append(b, sizeof(T));
+}
+
+// The points of a PLY or PCD body (x y z per point, nothing else) and .xyz lines: little-endian
+// float/double records, or one text line per point in the shortest round-trip form.
+void append_xyz_body(std::string& out, const PointCloud& cloud, const CloudWriteOptions& options) {
+  const bool dbl = options.double_precision;
+  if (options.binary) {
+    out.reserve(out.size() + cloud.size() * (dbl ? 24 : 12));
+    for (const Vec3& p : cloud.points)
+      for (int k = 0; k < 3; ++k) {
+        if (dbl)
+          append_le<double>(out, p[k]);
+        else
+          append_le<float>(out, static_cast<float>(p[k]));
+      }
+    return;
+  }
+  for (const Vec3& p : cloud.points) {
+    for (int k = 0; k < 3; ++k) {
+      if (k) out += ' ';
+      append_number(out, p[k], !dbl);
+    }
+    out += '\n';
+  }
+}
+
+// " tx ty tz qw qx qy qz" (PCD VIEWPOINT order, also ugrasp's PLY viewpoint comment).
+void append_pose(std::string& out, const Pose& v) {
+  const double vals[7] = {v.translation.x(), v.translation.y(), v.translation.z(), v.rotation.w(),
+                          v.rotation.x(),    v.rotation.y(),    v.rotation.z()};
+  for (double x : vals) {
+    out += ' ';
+    append_number(out, x, false);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -697,36 +735,14 @@ std::string format_ply(const PointCloud& cloud, const CloudWriteOptions& options
   if (cloud.viewpoint) {
     const Pose& v = *cloud.viewpoint;
     out += "comment ugrasp_viewpoint";
-    const double vals[7] = {v.translation.x(), v.translation.y(), v.translation.z(), v.rotation.w(),
-                            v.rotation.x(),    v.rotation.y(),    v.rotation.z()};
-    for (double x : vals) {
-      out += ' ';
-      append_number(out, x, false);
-    }
+    append_pose(out, v);
     out += '\n';
   }
   out += "element vertex " + std::to_string(cloud.size()) + "\n";
   for (const char* a : {"x", "y", "z"})
     out += std::string("property ") + (dbl ? "double " : "float ") + a + "\n";
   out += "end_header\n";
-  if (options.binary) {
-    out.reserve(out.size() + cloud.size() * (dbl ? 24 : 12));
-    for (const Vec3& p : cloud.points)
-      for (int k = 0; k < 3; ++k) {
-        if (dbl)
-          append_le<double>(out, p[k]);
-        else
-          append_le<float>(out, static_cast<float>(p[k]));
-      }
-  } else {
-    for (const Vec3& p : cloud.points) {
-      for (int k = 0; k < 3; ++k) {
-        if (k) out += ' ';
-        append_number(out, p[k], !dbl);
-      }
-      out += '\n';
-    }
-  }
+  append_xyz_body(out, cloud, options);
   return out;
 }
 
@@ -1024,33 +1040,10 @@ std::string format_pcd(const PointCloud& cloud, const CloudWriteOptions& options
   out += dbl ? "SIZE 8 8 8\n" : "SIZE 4 4 4\n";
   out += "TYPE F F F\nCOUNT 1 1 1\n";
   out += "WIDTH " + n + "\nHEIGHT 1\nVIEWPOINT";
-  const Pose v = cloud.viewpoint.value_or(Pose::identity());
-  const double vals[7] = {v.translation.x(), v.translation.y(), v.translation.z(), v.rotation.w(),
-                          v.rotation.x(),    v.rotation.y(),    v.rotation.z()};
-  for (double x : vals) {
-    out += ' ';
-    append_number(out, x, false);
-  }
+  append_pose(out, cloud.viewpoint.value_or(Pose::identity()));
   out += "\nPOINTS " + n + "\n";
   out += options.binary ? "DATA binary\n" : "DATA ascii\n";
-  if (options.binary) {
-    out.reserve(out.size() + cloud.size() * (dbl ? 24 : 12));
-    for (const Vec3& p : cloud.points)
-      for (int k = 0; k < 3; ++k) {
-        if (dbl)
-          append_le<double>(out, p[k]);
-        else
-          append_le<float>(out, static_cast<float>(p[k]));
-      }
-  } else {
-    for (const Vec3& p : cloud.points) {
-      for (int k = 0; k < 3; ++k) {
-        if (k) out += ' ';
-        append_number(out, p[k], !dbl);
-      }
-      out += '\n';
-    }
-  }
+  append_xyz_body(out, cloud, options);
   return out;
 }
 
@@ -1123,13 +1116,9 @@ std::string format_xyz(const PointCloud& cloud, const CloudWriteOptions& options
     }
     out += '\n';
   }
-  for (const Vec3& p : cloud.points) {
-    for (int k = 0; k < 3; ++k) {
-      if (k) out += ' ';
-      append_number(out, p[k], !options.double_precision);
-    }
-    out += '\n';
-  }
+  CloudWriteOptions text = options;
+  text.binary = false;  // .xyz is always text
+  append_xyz_body(out, cloud, text);
   return out;
 }
 

@@ -123,12 +123,27 @@ TEST(CliSynth, BadInputExitsTwoAndWritesNothing) {
   expect_failure(
       "--shape sphere:0.02 --pose -0.35,0,0,1,0,0,0 --viewpoint 0,0,0 --points 0 "
       "-o old.ply",
-      "--points: must be at least 1");
+      "--points: '0' is out of range (1..10000000)");
+  expect_failure(
+      "--shape sphere:0.02 --pose -0.35,0,0,1,0,0,0 --viewpoint 0,0,0 --points 10000001 "
+      "-o old.ply",
+      "--points: '10000001' is out of range");
   expect_failure(ok + " --bias 0,0,0,3 -o old.ply", "the direction X,Y,Z must not be zero");
   expect_failure(ok + " --bias view,-1 -o old.ply", "strength K must be >= 0");
-  expect_failure(ok + " --seed -4 -o old.ply", "--seed: '-4' is not a non-negative integer");
+  expect_failure(ok + " --seed -4 -o old.ply", "--seed: '-4' is not a whole number");
+  expect_failure(ok + " --seed 1e3 -o old.ply", "--seed: '1e3' is not a whole number");
+  expect_failure(ok + " --sigma 1e999 -o old.ply", "--sigma: value 1 ('1e999') is out of range");
+  expect_failure(ok + " --outlier-margin 1e308 --outliers 0.5 -o old.ply",
+                 "--outlier-margin: must be in [0, 100] (metres)");
   expect_failure(ok + " -o old.txt", "unknown point-cloud file extension '.txt'");
-  expect_failure(ok + " -o missing_dir/c.ply", "cannot open for writing");
+  expect_failure(ok + " -o missing_dir/c.ply",
+                 "missing_dir/c.ply: cannot open for writing: directory 'missing_dir' does not "
+                 "exist");
+  // A bad --truth path must not leave a new cloud behind, nor a bad -o path a new truth file.
+  expect_failure(ok + " -o new.ply --truth missing_dir/t.json",
+                 "missing_dir/t.json: cannot open for writing: directory 'missing_dir'");
+  expect_failure(ok + " -o missing_dir/c.ply --truth t.json", "directory 'missing_dir'");
+  expect_failure(ok + " -o new.ply --truth .", ".: cannot write: it is a directory");
   expect_failure(ok + " -o old.ply --truth old.ply", "--truth: must differ from the cloud file");
   expect_failure(
       "--shape sphere:0.02 --pose -0.35,0,0,0,0,0,0 --viewpoint 0,0,0 --points 5 "

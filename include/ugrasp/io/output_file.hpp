@@ -10,6 +10,11 @@ namespace ugrasp::io {
 
 void write_file_atomically(const std::string& path, const std::string& contents);
 
+/// Throws the InputError write_file_atomically would give for the usual mistakes (the directory
+/// does not exist, the path is a directory), without writing anything: a command that writes
+/// several files checks them all first, so that a bad second path leaves the first untouched.
+void check_output_path(const std::string& path);
+
 /// Writes `contents` to `path`, or to stdout when path is empty or "-".
 void write_output(const std::string& path, const std::string& contents);
 
