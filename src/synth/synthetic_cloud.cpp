@@ -26,8 +26,8 @@ void validate(const SynthOptions& o, const Pose& pose, const Vec3& viewpoint) {
     bad("depth_stretch", "must be positive and finite");
   if (!(o.outlier_fraction >= 0.0 && o.outlier_fraction <= 1.0))
     bad("outlier_fraction", "must be in [0, 1]");
-  if (!(o.outlier_margin >= 0.0) || !std::isfinite(o.outlier_margin))
-    bad("outlier_margin", "must be >= 0 and finite");
+  if (!(o.outlier_margin >= 0.0 && o.outlier_margin <= 100.0))
+    bad("outlier_margin", "must be in [0, 100] m");
   if (!(o.bias.direction_strength >= 0.0) || !std::isfinite(o.bias.direction_strength))
     bad("bias.direction_strength", "must be >= 0 and finite");
   if (!(o.bias.view_strength >= 0.0) || !std::isfinite(o.bias.view_strength))

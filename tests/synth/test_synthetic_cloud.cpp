@@ -353,6 +353,9 @@ TEST(SyntheticCloud, BadOptionsNameTheField) {
   EXPECT_THAT(err([](SynthOptions& o) { o.outlier_fraction = 1.5; }),
               HasSubstr("outlier_fraction must be in [0, 1]"));
   EXPECT_THAT(err([](SynthOptions& o) { o.outlier_margin = -0.1; }), HasSubstr("outlier_margin"));
+  // Far above any scene, and large enough to overflow the outlier box and float output.
+  EXPECT_THAT(err([](SynthOptions& o) { o.outlier_margin = 1e308; }),
+              HasSubstr("outlier_margin must be in [0, 100] m"));
   EXPECT_THAT(err([](SynthOptions& o) {
                 o.bias.direction_strength = 1;
                 o.bias.direction = Vec3::Zero();
@@ -378,6 +381,34 @@ TEST(SyntheticCloud, ViewpointInsideTheObjectIsAnErrorNotAHang) {
   o.bias.direction_strength = 20;
   EXPECT_THAT(input_error_of([&] { make_synthetic_cloud(box, kPose, kViewpoint, o); }),
               HasSubstr("rejected almost every one of 200000 surface draws"));
+}
+
+// Found in review: with the old budget of 10^5 draws per point, a million points biased toward a
+// hidden face ran for hours before failing. The rate projection stops it at the first check
+// after 10^6 draws (2^20 = 1048576), having made no point.
+TEST(SyntheticCloud, HopelessLargeRequestFailsAfterAMillionDraws) {
+  const Box box(0.055, 0.035, 0.085);
+  SynthOptions o;
+  o.points = 1000000;
+  o.bias.direction = -kPose.inverse_apply(kViewpoint);
+  o.bias.direction_strength = 20;
+  EXPECT_THAT(input_error_of([&] { make_synthetic_cloud(box, kPose, kViewpoint, o); }),
+              HasSubstr("rejected almost every one of 1048576 surface draws (0 of 1000000 "
+                        "surface points made, draw budget 1001000000)"));
+}
+
+// ... while a large request that the rate can meet is not stopped by the projection.
+TEST(SyntheticCloud, LargeBiasedRequestStillCompletes) {
+  const Box box(0.055, 0.035, 0.085);
+  SynthOptions o;
+  o.points = 300000;
+  o.sigma = 0;
+  o.bias.direction = Vec3::UnitX();  // the +x face is visible from kViewpoint
+  o.bias.direction_strength = 5;
+  const auto c = make_synthetic_cloud(box, kPose, kViewpoint, o);
+  ASSERT_EQ(c.points.size(), 300000u);
+  EXPECT_GT(c.surface_draws, 1048576u);  // past the first projection checks
+  EXPECT_LT(c.surface_draws, 10u * 300000u);
 }
 
 TEST(SyntheticCloud, TruthRecordRoundTrips) {

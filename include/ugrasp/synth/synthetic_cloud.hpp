@@ -71,15 +71,19 @@ struct SynthOptions {
   double depth_stretch = 1.0;
   /// Fraction of outliers in [0, 1]; K = round(fraction * M).
   double outlier_fraction = 0.0;
-  /// Growth of the outlier box beyond the object's bounding box, metres (>= 0).
+  /// Growth of the outlier box beyond the object's bounding box, metres, in [0, 100] (the upper
+  /// bound keeps the box, and float output, finite; scenes are a few metres).
   double outlier_margin = 0.03;
   DensityBias bias;
   /// Reject mesh points hidden by other triangles (item 2). No effect on convex primitives.
   bool occlusion = true;
   std::uint64_t seed = 1;
   /// Budget of surface draws (sample_surface calls) for the whole cloud; 0 = automatic,
-  /// 10^6 + 10^5 * M. Running out means almost nothing is visible or the bias favours invisible
-  /// faces: an InputError, never a hang.
+  /// 10^6 + 10^3 * M (so at most ~1000 draws per point once M is large; the paper-like settings
+  /// of docs/synth.md need 2-7). Running out means almost nothing is visible or the bias favours
+  /// invisible faces: an InputError, never a hang. Once 10^6 draws are made, the run also stops
+  /// as soon as the acceptance rate seen so far projects past the budget, so a hopeless request
+  /// for millions of points fails in about a second instead of running for hours.
   std::uint64_t max_draws = 0;
 };
 
@@ -155,9 +159,9 @@ SyntheticCloud make_synthetic_cloud(const S& shape, const Pose& pose, const Vec3
   const Vec3 b =
       options.bias.direction_strength > 0.0 ? options.bias.direction.normalized() : Vec3::UnitX();
   const double kd = options.bias.direction_strength, kv = options.bias.view_strength;
-  const std::uint64_t budget = options.max_draws
-                                   ? options.max_draws
-                                   : 1000000ull + 100000ull * static_cast<std::uint64_t>(m);
+  const std::uint64_t budget =
+      options.max_draws ? options.max_draws : 1000000ull + 1000ull * static_cast<std::uint64_t>(m);
+  constexpr std::uint64_t kRateSample = 1000000;  // draws before the rate projection is trusted
 
   std::optional<MeshOccluder> occluder;
   if constexpr (detail::TriangleSoup<S>) {
@@ -199,17 +203,27 @@ SyntheticCloud make_synthetic_cloud(const S& shape, const Pose& pose, const Vec3
     SurfacePoint s;
     bool accepted = false;
     while (!accepted) {
-      if (out.surface_draws >= budget) {
-        throw InputError("synth",
-                         visible_draws == 0
-                             ? "no surface point faces the viewpoint (is the viewpoint inside the "
-                               "object?) in " +
-                                   std::to_string(out.surface_draws) + " surface draws"
-                             : "the visibility, occlusion and bias tests rejected almost every one "
-                               "of " +
-                                   std::to_string(out.surface_draws) +
-                                   " surface draws; lower the bias strengths or point the bias "
-                                   "direction at a visible face");
+      // Surface points accepted so far (this one is in progress), and what the rate seen so far
+      // projects for all of them: checked every 2^16 draws once the rate is well sampled.
+      const auto accepted_so_far = static_cast<double>(next_surface - 1);
+      const bool hopeless =
+          (out.surface_draws & 0xFFFF) == 0 && out.surface_draws >= kRateSample &&
+          static_cast<double>(out.surface_draws) * static_cast<double>(m - n_out) >
+              static_cast<double>(budget) * std::max(accepted_so_far, 1.0);
+      if (out.surface_draws >= budget || hopeless) {
+        throw InputError(
+            "synth", visible_draws == 0
+                         ? "no surface point faces the viewpoint (is the viewpoint inside the "
+                           "object?) in " +
+                               std::to_string(out.surface_draws) + " surface draws"
+                         : "the visibility, occlusion and bias tests rejected almost every one "
+                           "of " +
+                               std::to_string(out.surface_draws) + " surface draws (" +
+                               std::to_string(next_surface - 1) + " of " +
+                               std::to_string(m - n_out) + " surface points made, draw budget " +
+                               std::to_string(budget) +
+                               "); lower the bias strengths or point the bias direction at a "
+                               "visible face");
       }
       ++out.surface_draws;
       s = shape.sample_surface(r);
