@@ -21,18 +21,14 @@
 namespace ugrasp::cli {
 namespace {
 
-std::string format_angle(double rad, bool degrees) {
-  std::ostringstream s;
-  s << (degrees ? rad / kDegree : rad) << (degrees ? " deg" : " rad");
-  return s.str();
-}
-
 struct FkArgs {
   std::string robot, chain, joints, output;
   bool degrees = false, all = false, clamp = false, ignore_limits = false;
 };
 
 int run_fk(const FkArgs& a) {
+  if (a.clamp && a.ignore_limits)
+    throw InputError("--clamp", "and --ignore-limits exclude each other");
   const robot::RobotModel model = load_robot(a.robot);
   const robot::KinematicChain& chain = model.chain(a.chain);
   robot::JointVector q = parse_joints(a.joints, chain, a.degrees, "--joints");
@@ -40,12 +36,8 @@ int run_fk(const FkArgs& a) {
 
   nlohmann::json warnings = nlohmann::json::array();
   for (int j = 0; j < chain.num_joints(); ++j) {
-    const auto& spec = chain.joints()[j];
-    if (q[j] >= spec.min - 1e-12 && q[j] <= spec.max + 1e-12) continue;
-    const std::string msg = "joint " + std::to_string(j + 1) + " (" + spec.name +
-                            ") = " + format_angle(q[j], a.degrees) + " is outside [" +
-                            format_angle(spec.min, a.degrees) + ", " +
-                            format_angle(spec.max, a.degrees) + "]";
+    const std::string msg = joint_outside_limits(chain, q, j, a.degrees);
+    if (msg.empty()) continue;
     if (a.ignore_limits) {
       std::cerr << "ugrasp fk: warning: " << msg << "; used as given (--ignore-limits)\n";
       warnings.push_back(msg + "; used as given");
@@ -56,8 +48,6 @@ int run_fk(const FkArgs& a) {
     std::cerr << "ugrasp fk: warning: " << msg << "; clamped\n";
     warnings.push_back(msg + "; clamped");
   }
-  if (a.clamp && a.ignore_limits)
-    throw InputError("--clamp", "and --ignore-limits exclude each other");
   if (!a.ignore_limits) q = chain.clamp(q);
   for (const auto& c : chain.all_constraints()) {
     const double s = c.coefficients.dot(q);

@@ -30,19 +30,21 @@ int run_ik(const IkArgs& a) {
   const robot::RobotModel model = load_robot(a.robot);
   const robot::KinematicChain& chain = model.chain(a.chain);
   const Pose target = io::parse_pose(a.pose, "--pose");
-  const int solutions = static_cast<int>(parse_whole(a.solutions, 1, 1000, "--solutions"));
-  const std::uint64_t seed = parse_whole(a.seed, 0, UINT64_MAX, "--seed");
+  const int solutions = static_cast<int>(io::parse_count(a.solutions, 1, 1000, "--solutions"));
+  const std::uint64_t seed = io::parse_count(a.seed, 0, UINT64_MAX, "--seed");
 
   robot::IkOptions opt;
   opt.solutions = solutions;
   opt.seed = seed;
   opt.max_attempts = a.attempts.empty()
                          ? std::max(opt.max_attempts, 8 * solutions)
-                         : static_cast<int>(parse_whole(a.attempts, 1, 100000, "--attempts"));
+                         : static_cast<int>(io::parse_count(a.attempts, 1, 100000, "--attempts"));
   if (!a.initial.empty()) {
     opt.initial = parse_joints(a.initial, chain, a.degrees, "--initial");
-    if (chain.joint_limit_violation(*opt.initial) > 1e-12)
-      throw InputError("--initial", "outside the joint limits of chain " + chain.name());
+    for (int j = 0; j < chain.num_joints(); ++j) {
+      const std::string outside = joint_outside_limits(chain, *opt.initial, j, a.degrees);
+      if (!outside.empty()) throw InputError("--initial", outside + " of chain " + chain.name());
+    }
   }
   const robot::IkResult result = robot::IkSolver(chain, opt).solve(target);
   if (!result.solved()) {

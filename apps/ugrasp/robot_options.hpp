@@ -2,8 +2,8 @@
 // joint vectors typed on the command line (radians, or degrees with --degrees).
 #pragma once
 
-#include <cstdint>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <system_error>
 
@@ -39,22 +39,6 @@ inline robot::RobotModel load_robot(const std::string& path) {
   return robot::load_robot_model(path.empty() ? default_robot_path() : path);
 }
 
-/// A whole number in [lo, hi] written with digits only (CLI11 would wrap "-1" to 2^64 - 1).
-inline std::uint64_t parse_whole(const std::string& text, std::uint64_t lo, std::uint64_t hi,
-                                 const std::string& option) {
-  const std::string range = " (" + std::to_string(lo) + ".." + std::to_string(hi) + ")";
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
-    throw InputError(option, "'" + text + "' is not a whole number" + range);
-  std::uint64_t v = 0;
-  for (char c : text) {
-    const std::uint64_t digit = static_cast<std::uint64_t>(c - '0');
-    if (v > (hi - digit) / 10) throw InputError(option, "'" + text + "' is out of range" + range);
-    v = 10 * v + digit;
-  }
-  if (v < lo) throw InputError(option, "'" + text + "' is out of range" + range);
-  return v;
-}
-
 /// "q1,q2,..." with exactly chain.num_joints() values, converted to radians.
 inline robot::JointVector parse_joints(const std::string& text, const robot::KinematicChain& chain,
                                        bool degrees, const std::string& option) {
@@ -69,6 +53,24 @@ inline robot::JointVector parse_joints(const std::string& text, const robot::Kin
   robot::JointVector q(n);
   for (int j = 0; j < n; ++j) q[j] = values[j] * (degrees ? kDegree : 1.0);
   return q;
+}
+
+/// An angle for messages: "0.0959931 rad", or "5.5 deg" when the user typed degrees.
+inline std::string format_angle(double rad, bool degrees) {
+  std::ostringstream s;
+  s << (degrees ? rad / kDegree : rad) << (degrees ? " deg" : " rad");
+  return s.str();
+}
+
+/// "joint 7 (elbow) = 0 rad is outside [0.0959931 rad, 1.85005 rad]" when joint j of q is
+/// outside its box (beyond a 1e-12 rad tolerance), or "" when it is inside.
+inline std::string joint_outside_limits(const robot::KinematicChain& chain,
+                                        const robot::JointVector& q, int j, bool degrees) {
+  const auto& spec = chain.joints()[j];
+  if (q[j] >= spec.min - 1e-12 && q[j] <= spec.max + 1e-12) return "";
+  return "joint " + std::to_string(j + 1) + " (" + spec.name +
+         ") = " + format_angle(q[j], degrees) + " is outside [" + format_angle(spec.min, degrees) +
+         ", " + format_angle(spec.max, degrees) + "]";
 }
 
 }  // namespace ugrasp::cli

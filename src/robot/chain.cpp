@@ -133,6 +133,15 @@ JointVector KinematicChain::link_angles(const JointVector& q) const {
   return coupling_ * q + bias_;
 }
 
+Transform KinematicChain::with_tool(const Mat3& r, const Vec3& p) const {
+  Transform t;
+  t.linear() = r;
+  t.translation() = p;
+  t.makeAffine();
+  if (!tool_is_identity_) t = t * tool_;
+  return t;
+}
+
 Transform KinematicChain::tip(const JointVector& q) const {
   const JointVector ql = link_angles(q);
   Mat3 r = base_.linear();
@@ -141,12 +150,7 @@ Transform KinematicChain::tip(const JointVector& q) const {
     const LinkConst& l = fast_[i];
     append_dh(r, p, ql[i] + l.offset, l.a, l.d, l.cos_alpha, l.sin_alpha);
   }
-  Transform t;
-  t.linear() = r;
-  t.translation() = p;
-  t.makeAffine();
-  if (!tool_is_identity_) t = t * tool_;
-  return t;
+  return with_tool(r, p);
 }
 
 void KinematicChain::frames_from_link_angles(const JointVector& q_link, FrameList& out) const {
@@ -182,11 +186,7 @@ Transform KinematicChain::tip_and_link_jacobian(const JointVector& q_link, Jacob
     const LinkConst& l = fast_[i];
     append_dh(r, p, q_link[i] + l.offset, l.a, l.d, l.cos_alpha, l.sin_alpha);
   }
-  Transform t;
-  t.linear() = r;
-  t.translation() = p;
-  t.makeAffine();
-  if (!tool_is_identity_) t = t * tool_;
+  const Transform t = with_tool(r, p);
   const Vec3 tip = t.translation();
   jac.resize(6, n);
   for (int i = 0; i < n; ++i) {

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -583,6 +584,10 @@ RobotModel parse_robot_model(const std::string& yaml_text, const std::string& la
 }
 
 RobotModel load_robot_model(const std::string& path) {
+  // An ifstream opens a directory without complaint and reads nothing from it.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, "not a regular file (a robot model file is YAML text)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot read robot model file");
   std::ostringstream ss;

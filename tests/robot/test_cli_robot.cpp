@@ -16,6 +16,7 @@ namespace ugrasp::robot {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 struct CliRun {
   int code = -1;
@@ -106,6 +107,11 @@ TEST(CliFk, BadInputExitsTwo) {
   r = run("fk " + kRobot +
           " --chain right_arm --ignore-limits --clamp --joints 0,0,0,0,0,0,0,0,0,0");
   EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--clamp: and --ignore-limits exclude each other"));
+  EXPECT_THAT(r.err, Not(HasSubstr("warning")));  // rejected before any joint is looked at
+  r = run("fk --robot " + std::string(UGRASP_DATA_DIR) + " --chain right_arm --joints 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("not a regular file"));
   r = run("fk " + kRobot + " --chain right_leg --joints 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("no chain 'right_leg'"));
@@ -201,6 +207,14 @@ TEST(CliIk, BadInputExitsTwo) {
   r = run("ik " + kRobot + " --chain right_arm --initial 0,0 --pose -0.3,0.2,0.0,1,0,0,0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--initial"));
+  r = run("ik " + kRobot +
+          " --chain right_arm --degrees --initial 0,0,0,-30,30,0,2,0,0,0 --pose "
+          "-0.3,0.2,0.0,1,0,0,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--initial: joint 7 (elbow) = 2 deg is outside [5.5 deg, 106 deg]"));
+  r = run("ik " + kRobot + " --chain right_arm --solutions 1001 --pose -0.3,0.2,0.0,1,0,0,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--solutions: '1001' is out of range (1..1000)"));
 }
 
 }  // namespace

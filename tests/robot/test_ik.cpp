@@ -70,6 +70,35 @@ TEST(Ik, LeftArmThousandRandomPoses) {
   EXPECT_LE(s.worst_orientation, 1.0 * kDeg);
 }
 
+// "Within limits" read as the joint box alone: uniform box samples of the arm violate the iCub's
+// extra shoulder/forearm constraints 58 % of the time, and a constrained arm cannot always reach
+// the pose such a posture makes. Without the constraints every box posture is admissible, and
+// the same >= 99 % / 1 mm / 1 deg requirement holds on 1000 of them.
+TEST(Ik, BoxUniformJointsOnTheArmWithoutExtraConstraints) {
+  const auto& full = icub().chain("right_arm");
+  const KinematicChain bare(full.name() + "_bare", full.base(), full.joints(), full.links(),
+                            full.tool());
+  const IkSolver solver(bare);
+  Rng rng(61);
+  int solved = 0;
+  double worst_position = 0, worst_orientation = 0;
+  for (int k = 0; k < 1000; ++k) {
+    JointVector q(10);
+    for (int j = 0; j < 10; ++j) q[j] = rng.uniform(bare.lower()[j], bare.upper()[j]);
+    const Pose target = bare.tip_pose(q);
+    const IkResult res = solver.solve(target);
+    if (!res.solved()) continue;
+    ++solved;
+    const Pose got = bare.tip_pose(res.solutions[0].joints);
+    EXPECT_TRUE(bare.is_feasible(res.solutions[0].joints, 0.0));
+    worst_position = std::max(worst_position, (got.translation - target.translation).norm());
+    worst_orientation = std::max(worst_orientation, rotation_angle(got.rotation, target.rotation));
+  }
+  EXPECT_GE(solved, 990);
+  EXPECT_LE(worst_position, 1e-3);
+  EXPECT_LE(worst_orientation, 1.0 * kDeg);
+}
+
 TEST(Ik, V1ArmAndEyeChains) {
   const Stats v1 = run_random_poses(icub().chain("right_arm_v1"), 300, 99);
   EXPECT_GE(v1.solved, 297);
@@ -145,6 +174,32 @@ TEST(Ik, FarTargetsAreUnreachableWithoutIterating) {
     EXPECT_EQ(res.iterations, 0);
     EXPECT_EQ(res.attempts, 0);
   }
+}
+
+// "Poses 1 m away" read as 1 m from where the palm can be: most such targets are beyond the
+// reach bound (rejected before any iteration), the rest fail within the bounded starts.
+TEST(Ik, OneMetreFromReachablePalmPosesIsUnreachable) {
+  const auto& chain = icub().chain("right_arm");
+  const IkSolver solver(chain);
+  Rng rng(71);
+  int beyond = 0, not_converged = 0;
+  for (int k = 0; k < 200; ++k) {
+    Rng r = rng.stream(static_cast<std::uint64_t>(k));
+    const Pose palm = chain.tip_pose(solver.random_feasible(r));
+    const Pose target(palm.rotation, palm.translation + 1.0 * rng.unit_vector());
+    const IkResult res = solver.solve(target);
+    EXPECT_FALSE(res.solved());
+    EXPECT_LE(res.attempts, solver.options().max_attempts);
+    EXPECT_LE(res.iterations, solver.options().max_attempts * solver.options().max_iterations);
+    if (res.status == IkStatus::kBeyondReach) {
+      ++beyond;
+      EXPECT_EQ(res.iterations, 0);
+    } else if (res.status == IkStatus::kNotConverged) {
+      ++not_converged;
+    }
+  }
+  EXPECT_EQ(beyond + not_converged, 200);
+  EXPECT_GT(beyond, 150);  // 474 of 500 with another seed
 }
 
 TEST(Ik, UnreachableInsideTheReachSphereIsBounded) {

@@ -206,6 +206,13 @@ TEST(ModelFile, MissingFile) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/robot.yaml: cannot read"));
   }
+  // A directory opens as an empty stream: it must not be reported as a malformed model.
+  try {
+    load_robot_model(UGRASP_DATA_DIR);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(std::string(UGRASP_DATA_DIR) + ": not a regular file"));
+  }
 }
 
 }  // namespace

@@ -168,6 +168,8 @@ class KinematicChain {
   struct LinkConst {
     double a, d, cos_alpha, sin_alpha, offset;
   };
+  // The tip pose from the last link frame (rotation r, origin p): that frame times HN.
+  Transform with_tool(const Mat3& r, const Vec3& p) const;
 
   std::string name_;
   Transform base_, tool_;
