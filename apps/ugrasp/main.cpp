@@ -19,7 +19,9 @@ int main(int argc, char** argv) {
   using namespace ugrasp::cli;
   CLI::App app{"ugrasp: grasp planning robust to the object's pose uncertainty"};
   app.set_version_flag("--version", std::string("ugrasp ") + ugrasp::kVersion);
-  app.require_subcommand(1);
+  // At most one sub-command; none is reported below. (require_subcommand(1) would answer an
+  // unknown word or option with "A subcommand is required" instead of naming it.)
+  app.require_subcommand(0, 1);
 
   auto& registry = command_registry();
   std::sort(registry.begin(), registry.end(), [](const CommandInfo& a, const CommandInfo& b) {
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, run] : subs)
       if (sub->parsed()) return run();
+    std::cerr << "ugrasp: error: a sub-command is required (ugrasp --help lists them)\n";
     return 2;
   } catch (const ugrasp::InputError& e) {
     std::cerr << "ugrasp: error: " << e.what() << "\n";

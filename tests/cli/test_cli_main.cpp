@@ -1,0 +1,95 @@
+// The top level of the command line (apps/ugrasp/main.cpp) through the built binary
+// (UGRASP_CLI): --version, --help, and the exit code 2 for every usage error (DESIGN "Exit
+// codes").
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "ugrasp/version.hpp"
+
+namespace ugrasp {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  const std::string err_file = testing::TempDir() + "ugrasp_cli_main_stderr.txt";
+  const std::string cmd = std::string("'") + UGRASP_CLI + "' " + args + " 2>'" + err_file + "'";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(in), {});
+  return r;
+}
+
+TEST(CliMain, VersionPrintsTheVersionAndExitsZero) {
+  const CliRun r = run("--version");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("ugrasp ") + kVersion + "\n");
+  EXPECT_THAT(std::string(kVersion), MatchesRegex("[0-9]+\\.[0-9]+\\.[0-9]+"));
+}
+
+TEST(CliMain, HelpListsTheSubCommands) {
+  const CliRun r = run("--help");
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* sub : {"synth", "estimate", "fk", "ik", "version"})
+    EXPECT_THAT(r.out, MatchesRegex("(.|\n)*\n  " + std::string(sub) + " +[A-Z](.|\n)*")) << sub;
+  EXPECT_THAT(r.out, HasSubstr("--version"));
+  // A sub-command's own help lists its options and exits 0 as well.
+  const CliRun fk = run("fk --help");
+  EXPECT_EQ(fk.code, 0) << fk.err;
+  EXPECT_THAT(fk.out, HasSubstr("--chain"));
+  EXPECT_THAT(fk.out, HasSubstr("--joints"));
+}
+
+TEST(CliMain, NoSubCommandExitsTwo) {
+  const CliRun r = run("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_THAT(r.err, HasSubstr("sub-command"));
+  EXPECT_THAT(r.err, HasSubstr("--help"));
+}
+
+TEST(CliMain, UnknownSubCommandExitsTwoAndNamesIt) {
+  const CliRun r = run("frobnicate --x 1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_THAT(r.err, HasSubstr("frobnicate"));
+}
+
+TEST(CliMain, UnknownOptionExitsTwoAndNamesIt) {
+  CliRun r = run("--frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--frobnicate"));
+  // ... also after a sub-command, before it runs (nothing printed on stdout).
+  r = run("fk --chain right_arm --joints 0,0,0,0,0,0,0.5,0,0,0 --frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_THAT(r.err, HasSubstr("--frobnicate"));
+  // A required option missing, or an option without its value: usage errors too.
+  r = run("ik --chain right_arm");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--pose"));
+  r = run("synth --shape");
+  EXPECT_EQ(r.code, 2);
+}
+
+}  // namespace
+}  // namespace ugrasp
