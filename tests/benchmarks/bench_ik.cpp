@@ -163,6 +163,23 @@ void BM_IkNearLimitPoseSet(benchmark::State& state) {
 }
 BENCHMARK(BM_IkNearLimitPoseSet)->Iterations(3)->Unit(benchmark::kMillisecond);
 
+// The "poses 1 m away": 1000 targets 1 m from reachable palm poses (random direction,
+// same orientation), all unreachable; most are beyond the reach bound, the others use every start.
+void BM_IkOneMetreAway(benchmark::State& state) {
+  static const auto poses = [] {
+    const auto qs = random_joints(1000, 4711);
+    Rng rng(4712);
+    std::vector<Pose> v;
+    for (const auto& q : qs) {
+      const Pose palm = arm().tip_pose(q);
+      v.emplace_back(palm.rotation, palm.translation + 1.0 * rng.unit_vector());
+    }
+    return v;
+  }();
+  run_pose_set(state, poses, 1);
+}
+BENCHMARK(BM_IkOneMetreAway)->Iterations(3)->Unit(benchmark::kMillisecond);
+
 void BM_IkOnePose(benchmark::State& state) {
   const auto poses = poses_of(random_joints(256, 5));
   const IkSolver solver(arm());
