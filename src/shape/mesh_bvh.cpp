@@ -16,9 +16,14 @@ namespace ugrasp::detail {
 
 namespace {
 
-constexpr int kSweep = 256;       // full SAH sweep up to this many triangles, bins above
-constexpr int kMedianDepth = 40;  // below this depth split at the median: depth stays bounded
-constexpr int kMaxStack = 256;    // >= 3 * (kMedianDepth + 31) + 1 pending children
+constexpr int kGridMaxTriangles = 1024;  // candidate grid only for meshes up to this size
+constexpr int kGridCellsPerTriangle = 128;
+constexpr int kGridMaxCells = 32768;
+constexpr int kGridMaxEntries = 24;
+constexpr double kGridMargin = 0.25;  // of the largest side: how far out the grid reaches
+constexpr int kSweep = 256;           // full SAH sweep up to this many triangles, bins above
+constexpr int kMedianDepth = 40;      // below this depth split at the median: depth stays bounded
+constexpr int kMaxStack = 256;        // >= 3 * (kMedianDepth + 31) + 1 pending children
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 float round_down(double x) {
@@ -321,15 +326,22 @@ struct BvhBuilder {
 };
 
 void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
-                const std::vector<Vec3>& normals, int leaf_size) {
+                const std::vector<Vec3>& normals, int leaf_size, bool grid) {
   BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, 4), {}, {}, {}, {}};
   builder.run();
+  cells_.clear();
+  entries_.clear();
+  if (grid) build_grid();
 }
 
-MeshHit Bvh::closest(const Vec3& q) const { return query<false>(q, Vec3::Zero()); }
+MeshHit Bvh::closest(const Vec3& q) const {
+  if (!cells_.empty()) return grid_query<false>(q, Vec3::Zero());
+  return query<false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1, Vec3::Zero());
+}
 
 MeshHit Bvh::closest_visible(const Vec3& q, const Vec3& viewpoint) const {
-  return query<true>(q, viewpoint);
+  if (!cells_.empty()) return grid_query<true>(q, viewpoint);
+  return query<true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1, Vec3::Zero());
 }
 
 // Distance lower bounds (squared, float) to the four children of nd, and the bit mask of those
@@ -486,7 +498,8 @@ inline int packet_test(const TrianglePacket& p, int valid, const float* q, const
 // distance + tol; at the end (or when the list fills up) the candidates still under the threshold
 // are measured in double, with the exact visibility test, and the nearest wins (ties: the first).
 template <bool kVisible>
-MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint) const {
+MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int best_tri_in,
+                   const Vec3& best_offset_in) const {
   MeshHit hit;
   hit.surface.found = false;
   if (nodes_.empty()) return hit;
@@ -502,10 +515,11 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint) const {
     const double bound = (distance + tol) * (1.0 + 1e-6);
     return round_up(bound * bound);
   };
-  float threshold = kInf;  // prune a box or triangle whose float distance^2 is >= this
-  double best2 = std::numeric_limits<double>::infinity();  // exact, over resolved candidates
-  int best_tri = -1;
-  Vec3 best_offset = Vec3::Zero();
+  float threshold = kInf;   // prune a box or triangle whose float distance^2 is >= this
+  double best2 = best2_in;  // exact, over resolved candidates (and the caller's seed)
+  int best_tri = best_tri_in;
+  Vec3 best_offset = best_offset_in;
+  if (best_tri >= 0) threshold = threshold_for(std::sqrt(best2));
 
   struct Candidate {
     std::int32_t tri;
@@ -589,6 +603,143 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint) const {
     }
     code = stack[sp].code;
   }
+}
+
+// Every triangle (index into tris_) whose exact distance from c is at most `radius`, with it.
+void Bvh::collect_within(const Vec3& c, double radius,
+                         std::vector<std::pair<double, std::uint32_t>>& out) const {
+  out.clear();
+  const float cf[3] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
+                       static_cast<float>(c.z())};
+  const float none[3] = {0.0f, 0.0f, 0.0f};
+  const double tol = 1e-5 * (c.cwiseAbs().maxCoeff() + extent_);
+  const double bound = (radius + tol) * (1.0 + 1e-6);
+  const float threshold = round_up(bound * bound);
+  std::vector<std::int32_t> stack{0};
+  while (!stack.empty()) {
+    const std::int32_t code = stack.back();
+    stack.pop_back();
+    alignas(16) float d2[4];
+    if (code >= 0) {
+      int live = child_test<false>(nodes_[code], cf[0], cf[1], cf[2], 0, 0, 0, 0, threshold, d2);
+      for (int i = 0; i < 4; ++i)
+        if (live >> i & 1) stack.push_back(nodes_[code].child[i]);
+    } else {
+      const int packet = (~code) >> 4;
+      int sure = 0;
+      int live =
+          packet_test<false>(packets_[packet], (~code) & 15, cf, none, 0.0f, threshold, d2, &sure);
+      for (int i = 0; i < 4; ++i) {
+        if (!(live >> i & 1)) continue;
+        const BvhTriangle& t = tris_[4 * packet + i];
+        const Vec3 ap = c - t.a;
+        const double d = (ap - closest_offset(t, ap)).norm();
+        if (d <= radius) out.push_back({d, static_cast<std::uint32_t>(4 * packet + i)});
+      }
+    }
+  }
+}
+
+// Cells of side h over the bounding box grown by kGridMargin of its largest side. A cell within
+// that margin of the surface lists the triangles within nearest + 2 hd + h of its centre c
+// (hd: half its diagonal), sorted by the lower bound d(c, t) - hd on their distance from any point
+// of the cell, at most kGridMaxEntries of them, with `reach` bounding the unlisted ones from
+// below. A list that could miss the closest triangle of some point of the cell (one cut short
+// before nearest + 2 hd) is not kept: such cells go to the tree.
+void Bvh::build_grid() {
+  cells_.clear();
+  entries_.clear();
+  int real = 0;
+  for (const auto& t : tris_) real += t.ab2 > 0.0;
+  if (real > kGridMaxTriangles) return;
+  Eigen::AlignedBox3d box;
+  for (const auto& t : tris_) {
+    if (!(t.ab2 > 0.0)) continue;  // unused lane
+    box.extend(t.a);
+    box.extend(t.a + t.ab);
+    box.extend(t.a + t.ac);
+  }
+  const double margin = kGridMargin * box.sizes().maxCoeff();
+  box.min().array() -= margin;
+  box.max().array() += margin;
+  grid_h_ =
+      std::cbrt(box.sizes().prod() /
+                std::min<double>(static_cast<double>(kGridCellsPerTriangle) * real, kGridMaxCells));
+  for (int a = 0; a < 3; ++a)
+    grid_n_[a] = std::max(1, static_cast<int>(std::ceil(box.sizes()[a] / grid_h_)));
+  grid_origin_ = box.min();
+  const double hd = 0.5 * std::sqrt(3.0) * grid_h_;
+  cells_.assign(static_cast<std::size_t>(grid_n_[0]) * grid_n_[1] * grid_n_[2], GridCell{});
+  std::vector<std::pair<double, std::uint32_t>> near;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int z = 0; z < grid_n_[2]; ++z)
+    for (int y = 0; y < grid_n_[1]; ++y)
+      for (int x = 0; x < grid_n_[0]; ++x) {
+        const Vec3 c = grid_origin_ + grid_h_ * Vec3(x + 0.5, y + 0.5, z + 0.5);
+        const MeshHit h = query<false>(c, Vec3::Zero(), inf, -1, Vec3::Zero());
+        const double nearest = (h.surface.point - c).norm();
+        if (nearest > margin) continue;  // far from the surface: the tree answers
+        const double radius = nearest + 2.0 * hd + grid_h_;
+        collect_within(c, radius, near);
+        std::sort(near.begin(), near.end());
+        const int m = static_cast<int>(near.size());
+        const int keep = std::min(m, kGridMaxEntries);
+        if (keep < m && near[keep].first <= nearest + 2.0 * hd) continue;  // could miss one
+        GridCell& cell = cells_[(static_cast<std::size_t>(z) * grid_n_[1] + y) * grid_n_[0] + x];
+        cell.first = static_cast<std::uint32_t>(entries_.size());
+        cell.count = static_cast<std::uint32_t>(keep);
+        for (int k = 0; k < keep; ++k)
+          entries_.push_back({near[k].second, round_down(std::max(0.0, near[k].first - hd))});
+        cell.reach = round_down(keep < m ? near[keep].first - hd : radius - hd);
+      }
+}
+
+// The grid first: scan the cell's candidates in order of their lower bound until the bound
+// reaches the best distance so far (exact: no later candidate can be nearer); if the list runs
+// out first, the answer is exact when it is within the cell's reach, and otherwise the tree
+// resumes from it.
+template <bool kVisible>
+MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
+  const Vec3 u = (q - grid_origin_) / grid_h_;
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(u.minCoeff() >= 0.0 && u.x() < grid_n_[0] && u.y() < grid_n_[1] && u.z() < grid_n_[2]))
+    return query<kVisible>(q, viewpoint, inf, -1, Vec3::Zero());
+  const GridCell& cell =
+      cells_[(static_cast<std::size_t>(u.z()) * grid_n_[1] + static_cast<std::size_t>(u.y())) *
+                 grid_n_[0] +
+             static_cast<std::size_t>(u.x())];
+  double best2 = inf, best = inf;
+  int best_tri = -1;
+  Vec3 best_offset = Vec3::Zero();
+  bool done = false;
+  for (std::uint32_t k = cell.first, e = cell.first + cell.count; k < e; ++k) {
+    const GridEntry& entry = entries_[k];
+    if (entry.lower >= best) {
+      done = true;
+      break;
+    }
+    const BvhTriangle& t = tris_[entry.tri];
+    if constexpr (kVisible) {
+      if (!(t.n.dot(viewpoint - t.a) > 0.0)) continue;  // back-facing (DESIGN "Visibility")
+    }
+    const Vec3 ap = q - t.a;
+    const double plane = t.n.dot(ap);
+    if (plane * plane >= best2) continue;  // the triangle's plane is already too far
+    const Vec3 off = closest_offset(t, ap);
+    const double dd = (ap - off).squaredNorm();
+    if (dd < best2)
+      best2 = dd, best = std::sqrt(dd), best_tri = static_cast<int>(entry.tri), best_offset = off;
+  }
+  if (!done && !(best <= cell.reach))
+    return query<kVisible>(q, viewpoint, best2, best_tri, best_offset);
+  MeshHit hit;
+  hit.surface.found = false;
+  if (best_tri >= 0) {
+    const BvhTriangle& t = tris_[best_tri];
+    hit.surface = {t.a + best_offset, t.n, true};
+    hit.triangle = t.face;
+  }
+  return hit;
 }
 
 }  // namespace ugrasp::detail

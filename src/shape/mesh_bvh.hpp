@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "ugrasp/shape/triangle_mesh.hpp"
@@ -60,31 +61,59 @@ struct alignas(64) BvhNode4 {
   std::int32_t child[4];
 };
 
+/// The candidate grid (small meshes only): for a cell, the triangles sorted by a lower bound on
+/// their distance from any point of the cell, and `reach`, a lower bound on the distance of every
+/// triangle not listed.
+struct GridEntry {
+  std::uint32_t tri;  // index into Bvh::tris_
+  float lower;
+};
+struct GridCell {
+  std::uint32_t first = 0;
+  std::uint32_t count = 0;
+  float reach = 0.0f;
+};
+
 class Bvh {
  public:
   static constexpr std::int32_t kEmpty = std::numeric_limits<std::int32_t>::min();
 
-  /// leaf_size: triangles per leaf, clamped to [1, 4] (a leaf is one packet).
+  /// leaf_size: triangles per leaf, clamped to [1, 4] (a leaf is one packet). grid: also build
+  /// the candidate grid (meshes up to kGridMaxTriangles triangles).
   void build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
-             const std::vector<Vec3>& normals, int leaf_size);
+             const std::vector<Vec3>& normals, int leaf_size, bool grid);
 
   MeshHit closest(const Vec3& q) const;
   /// Over the triangles with n . (v - a) > 0; triangle = -1 and found = false if there is none.
   MeshHit closest_visible(const Vec3& q, const Vec3& viewpoint) const;
 
   std::size_t node_count() const { return nodes_.size(); }
+  std::size_t grid_cells() const { return cells_.size(); }
+  std::size_t grid_entries() const { return entries_.size(); }
   int depth() const { return depth_; }
 
  private:
   friend struct BvhBuilder;
   template <bool kVisible>
-  MeshHit query(const Vec3& q, const Vec3& viewpoint) const;
+  MeshHit query(const Vec3& q, const Vec3& viewpoint, double best2, int best_tri,
+                const Vec3& best_offset) const;
+  template <bool kVisible>
+  MeshHit grid_query(const Vec3& q, const Vec3& viewpoint) const;
+  void build_grid();
+  void collect_within(const Vec3& c, double radius,
+                      std::vector<std::pair<double, std::uint32_t>>& out) const;
 
   std::vector<BvhNode4> nodes_;
   std::vector<TrianglePacket> packets_;
   std::vector<BvhTriangle> tris_;  // 4 per packet, in packet order (unused lanes are zero)
   double extent_ = 0.0;            // largest |coordinate| of any box: scales the float tolerances
   int depth_ = 0;
+  // Candidate grid: cells of side grid_h_ from grid_origin_, grid_n_ per axis, x fastest.
+  Vec3 grid_origin_ = Vec3::Zero();
+  double grid_h_ = 0.0;
+  int grid_n_[3] = {0, 0, 0};
+  std::vector<GridCell> cells_;
+  std::vector<GridEntry> entries_;
 };
 
 }  // namespace ugrasp::detail

@@ -170,6 +170,33 @@ TEST(MeshQueries, OffsetTinyAndSliverMeshesMatchBruteForce) {
   check_against_brute_force(TriangleMesh(fan, tris, "slivers"), 500, 14);
 }
 
+TEST(MeshQueries, CandidateGridAndTreeAgreeWithBruteForce) {
+  // Small meshes answer most queries near the surface from the candidate grid; without it, from
+  // the tree alone. Both are exact.
+  for (const TriangleMesh& base :
+       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj"), blob(10, 9, 0.03, 0.25),
+        TriangleMesh::from_file(test::kAssimpModels + "/OBJ/box.obj", 0.05)}) {
+    MeshOptions tree_only;
+    tree_only.candidate_grid = false;
+    const TriangleMesh tree(base.vertices(), base.triangles(), "tree", tree_only);
+    check_against_brute_force(tree, 1000, 15);
+    Rng rng(16);
+    const double R = base.bounding_radius();
+    for (int k = 0; k < 20000; ++k) {
+      // Mostly within the grid (which reaches a quarter of the largest side beyond the box).
+      const Vec3 q = k % 2 ? Vec3(base.sample_surface(rng).point + rng.in_ball(0.3 * R))
+                           : Vec3(rng.in_ball(1.5 * R));
+      const Vec3 eye = rng.unit_vector() * rng.uniform(2 * R, 20 * R);
+      EXPECT_NEAR((base.closest(q).point - q).norm(), (tree.closest(q).point - q).norm(), 1e-12);
+      const SurfacePoint a = base.closest_visible(q, eye), b = tree.closest_visible(q, eye);
+      ASSERT_EQ(a.found, b.found);
+      if (a.found) {
+        EXPECT_NEAR((a.point - q).norm(), (b.point - q).norm(), 1e-12) << k;
+      }
+    }
+  }
+}
+
 TEST(MeshQueries, LeafSizesGiveTheSameAnswers) {
   Rng rng(4);
   std::vector<TriangleMesh> variants;

@@ -12,13 +12,13 @@
 //    throws ugrasp::InputError naming the source (file) and the vertex or triangle index.
 //
 // Queries: closest() and closest_visible() are exact (the closest point over all triangles, or
-// over the triangles facing the viewpoint) and run in a bounding-volume hierarchy of axis-aligned
-// boxes with branch-and-bound, culling nodes whose normal cone faces away from the viewpoint
-// (docs/shapes.md). Visibility is per triangle: triangle t is visible from v iff
-// n_t . (v - a_t) > 0 with a_t its first vertex (DESIGN "Visibility"; exact for convex meshes,
-// the paper's approximation otherwise). The normal returned with a point is the face normal of the
-// triangle it lies on; on an edge or vertex shared by several triangles at the same distance it is
-// the first one found (deterministic).
+// over the triangles facing the viewpoint) and sublinear: a 4-wide bounding-volume hierarchy of
+// boxes, branch and bound, nodes culled when their normals all face away from the viewpoint, and
+// for small meshes a grid of candidate lists near the surface (docs/shapes.md). Visibility is per
+// triangle: triangle t is visible from v iff n_t . (v - a_t) > 0 with a_t its first vertex (DESIGN
+// "Visibility"; exact for convex meshes, the paper's approximation otherwise). The normal returned
+// with a point is the face normal of the triangle it lies on; on an edge or vertex shared by
+// several triangles at the same distance it is the first one found (deterministic).
 //
 // Lifetime and thread-safety: a TriangleMesh is an immutable value with shared, reference-counted
 // geometry, so copies are cheap (AnyShape holds one by value) and const queries may run from any
@@ -52,9 +52,14 @@ struct MeshOptions {
   double degenerate_relative_area = 1e-10;
   /// Make the orientation consistent and outward (otherwise keep the file's winding).
   bool orient = true;
-  /// Largest number of triangles in a BVH leaf. Range [1, 15]; 4 measured fastest
-  /// (docs/shapes.md).
+  /// Largest number of triangles in a BVH leaf. Range [1, 4] (a leaf is one 4-lane packet); 4
+  /// measured fastest (docs/shapes.md).
   int leaf_size = 4;
+  /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles around
+  /// the surface that answers most queries near it without the tree (about 2x fewer
+  /// instructions there; for the 152-triangle horse 40 ms to build and 1.6 MB; at most 32768
+  /// cells; docs/shapes.md "Candidate grid"). Exact either way.
+  bool candidate_grid = true;
 };
 
 /// What construction found and did.
