@@ -3,41 +3,19 @@
 // codes").
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-
-#include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <string>
 
+#include "cli/cli_run.hpp"
 #include "ugrasp/version.hpp"
 
 namespace ugrasp {
 namespace {
 
+using test::CliRun;
 using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const std::string err_file = testing::TempDir() + "ugrasp_cli_main_stderr.txt";
-  const std::string cmd = std::string("'") + UGRASP_CLI + "' " + args + " 2>'" + err_file + "'";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
-}
+CliRun run(const std::string& args) { return test::run_cli(args); }
 
 TEST(CliMain, VersionPrintsTheVersionAndExitsZero) {
   const CliRun r = run("--version");

@@ -1,7 +1,6 @@
 // `ugrasp fk` and `ugrasp ik` through the built binary (UGRASP_CLI): output, exit codes 0/2/3.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli/cli_run.hpp"
 #include "robot_test_util.hpp"
 #include "ugrasp/robot/ik.hpp"
 
@@ -17,27 +17,9 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::Not;
+using ugrasp::test::CliRun;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const std::string err_file = testing::TempDir() + "ugrasp_robot_cli_stderr.txt";
-  const std::string cmd = std::string(UGRASP_CLI) + " " + args + " 2>" + err_file;
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
-}
+CliRun run(const std::string& args) { return ugrasp::test::run_cli(args); }
 
 const std::string kRobot = "--robot " + test::icub_path();
 

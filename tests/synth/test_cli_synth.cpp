@@ -2,7 +2,6 @@
 // exit codes, and no output file after any failure.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli/cli_run.hpp"
 #include "io/io_test_util.hpp"
 #include "ugrasp/io/output_file.hpp"
 #include "ugrasp/io/point_cloud.hpp"
@@ -22,23 +22,10 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int rc = -1;
-  std::string out, err;
-};
+using test::CliRun;
 
 CliRun run_cli(const test::ScratchDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const std::string cmd = "cd '" + dir.path().string() + "' && '" UGRASP_CLI "' " + args + " >'" +
-                          out + "' 2>'" + err + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = io::read_text_file(out);
-  r.err = io::read_text_file(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
+  return test::run_cli(args, dir.path().string());
 }
 
 const std::string kBox = UGRASP_DATA_DIR "/objects/box.yaml";
@@ -50,7 +37,7 @@ TEST(CliSynth, WritesCloudAndTruthThatMatchTheLibrary) {
   const CliRun r = run_cli(dir, "synth --shape " + kBox + kCommon +
                                     " --outliers 0.1 --bias 0,0,1,3 --bias view,1 --seed 5 -o "
                                     "cloud.ply");
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("\"format\": \"ugrasp.synth/1\""));
   const PointCloud cloud = io::read_point_cloud(dir.file("cloud.ply"));
   ASSERT_EQ(cloud.size(), 20u);
@@ -81,7 +68,7 @@ TEST(CliSynth, EveryFormatByExtension) {
     for (const std::string flags : {"", " --ascii --double"}) {
       const CliRun r = run_cli(
           dir, "synth --shape sphere:0.02" + kCommon + flags + " -o " + name + " --truth t.json");
-      ASSERT_EQ(r.rc, 0) << name << flags << ": " << r.err;
+      ASSERT_EQ(r.code, 0) << name << flags << ": " << r.err;
       EXPECT_EQ(io::read_point_cloud(dir.file(name)).size(), 20u) << name;
       EXPECT_EQ(synth::read_truth_file(dir.file("t.json")).options.points, 20u);
     }
@@ -89,7 +76,7 @@ TEST(CliSynth, EveryFormatByExtension) {
   // The horse mesh, with occlusion, via its object file.
   const CliRun h =
       run_cli(dir, "synth --shape " UGRASP_DATA_DIR "/objects/horse.yaml" + kCommon + " -o h.ply");
-  ASSERT_EQ(h.rc, 0) << h.err;
+  ASSERT_EQ(h.code, 0) << h.err;
   EXPECT_EQ(io::read_point_cloud(dir.file("h.ply")).size(), 20u);
 }
 
@@ -98,7 +85,7 @@ void expect_failure(const std::string& args, const std::string& message) {
   test::ScratchDir dir("cli");
   io::write_file_atomically(dir.file("old.ply"), "previous contents");
   const CliRun r = run_cli(dir, "synth " + args);
-  EXPECT_EQ(r.rc, 2) << args << "\n" << r.err;
+  EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
   EXPECT_THAT(r.err, HasSubstr(message)) << args;
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir.path())) {
