@@ -40,7 +40,7 @@ ugrasp_add_component(core)
 ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl assimp::assimp Qhull::qhull_r)
 ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json PRIVATE_DEPS yaml-cpp)
 ugrasp_add_component(synth DEPS shape io)
-ugrasp_add_component(estimate DEPS shape)
+ugrasp_add_component(estimate DEPS shape PRIVATE_DEPS nlohmann_json::nlohmann_json)
 ugrasp_add_component(robot DEPS core PRIVATE_DEPS yaml-cpp)
 
 # The umbrella target users link: ugrasp::ugrasp.

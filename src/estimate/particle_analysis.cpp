@@ -71,21 +71,43 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
     positions[i] = poses[i].translation;
     keys[i] = metric.key(poses[i].rotation);
   }
-  const TranslationHash hash(positions, link_t > 0.0 ? link_t : 1.0);
+  const PoseNeighbourIndex index(metric, positions, keys, link_t > 0.0 ? link_t : 1.0, link_r);
   const double link_t2 = link_t * link_t;
   const double cos_link = metric.cos_threshold(link_r);
   DisjointSets sets(n);
   for (std::size_t i = 0; i < n; ++i) {
-    hash.for_each_near(positions[i], [&](std::uint32_t j) {
-      if (j >= i) return;
-      if ((positions[j] - positions[i]).squaredNorm() > link_t2) return;
-      if (!metric.close(keys[i], keys[j], cos_link)) return;
-      sets.unite(static_cast<std::uint32_t>(i), j);
+    index.for_each_range_near(i, [&](std::uint32_t b, std::uint32_t e) {
+      for (std::uint32_t k = b; k < e; ++k) {
+        const std::uint32_t j = index.id(k);
+        if (j >= i) break;  // increasing index within a cell: only earlier poses
+        if ((positions[j] - positions[i]).squaredNorm() > link_t2) continue;
+        if (!metric.close(keys[i], keys[j], cos_link)) continue;
+        sets.unite(static_cast<std::uint32_t>(i), j);
+      }
     });
   }
   std::vector<std::uint32_t> out(n);
   for (std::size_t i = 0; i < n; ++i) out[i] = sets.find(static_cast<std::uint32_t>(i));
   return out;
+}
+
+// The discrete symmetry element s (index into sym.rotations) for which q·S_s, folded about the
+// continuous axis, is closest to `ref`, and that folded rotation.
+struct Folded {
+  Quat rotation;
+  int element = 0;
+};
+Folded fold_to(const Quat& ref, const Quat& q, const Symmetry& sym) {
+  Folded best{fold_continuous(ref, q, sym), 0};
+  if (sym.isotropic) return best;
+  double best_err = continuous_residual(ref, best.rotation, sym);
+  for (std::size_t s = 1; s < sym.rotations.size(); ++s) {
+    const Quat cand = fold_continuous(ref, q * sym.rotations[s], sym);
+    const double err = continuous_residual(ref, cand, sym);
+    if (err < best_err - 1e-12) best = {cand, static_cast<int>(s)}, best_err = err;
+  }
+  if (best.rotation.dot(ref) < 0.0) best.rotation.coeffs() = -best.rotation.coeffs();
+  return best;
 }
 
 struct WeightedStats {
@@ -174,8 +196,8 @@ void validate(const AnalysisParams& p) {
   if (!(p.link_radius > 0.0) || !std::isfinite(p.link_radius)) fail("link_radius must be > 0");
   if (!(p.min_cluster_weight >= 0.0 && p.min_cluster_weight < 1.0))
     fail("min_cluster_weight must be in [0, 1)");
-  if (!(p.symmetry_angle_tolerance > 0.0)) fail("symmetry_angle_tolerance must be > 0");
-  if (!(p.symmetry_position_tolerance > 0.0)) fail("symmetry_position_tolerance must be > 0");
+  if (!(p.negligible_weight >= 0.0 && p.negligible_weight <= 0.01))
+    fail("negligible_weight must be in [0, 0.01]");
   if (!(p.symmetry_axis_tolerance > 0.0 && p.symmetry_axis_tolerance <= 0.5 * kPi))
     fail("symmetry_axis_tolerance must be in (0, pi/2]");
   if (!(p.readiness.max_position_std > 0.0)) fail("readiness.max_position_std must be > 0");
@@ -203,107 +225,167 @@ Quat markley_mean(const std::vector<Quat>& rotations, const std::vector<double>&
 
 ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const Symmetry& symmetry,
                                    const PoseBallMetric& metric, const BallRadius& final_radius,
-                                   const AnalysisParams& params, const std::vector<Pose>* centres) {
+                                   const AnalysisParams& params) {
   validate(params);
   if (particles.empty()) throw std::invalid_argument("particle analysis: no particles");
   const std::size_t n = particles.size();
   ParticleAnalysis out;
+  out.cluster_of.assign(n, -1);
 
-  // 1. Neighbourhood graph → connected components: of the balls of V_N when the set records
-  // them (balls that overlap are linked, each particle joins its ball), else of the particles.
-  const double link_t = params.link_radius * final_radius.translation;
-  const double link_r = params.link_radius * final_radius.rotation;
-  std::vector<std::uint32_t> node_component;
-  if (centres) {
-    node_component = connected_components(*centres, metric, link_t, link_r);
-  } else {
-    std::vector<Pose> poses(n);
-    for (std::size_t i = 0; i < n; ++i) poses[i] = particles[i].pose;
-    node_component = connected_components(poses, metric, link_t, link_r);
-  }
-  std::vector<std::vector<std::size_t>> members;
-  {
-    std::vector<int> root_to_cluster(node_component.size(), -1);
-    for (std::size_t i = 0; i < n; ++i) {
-      std::size_t node = i;
-      if (centres) {
-        node = particles[i].ball;
-        if (node >= centres->size())
-          throw std::invalid_argument("particle analysis: particle " + std::to_string(i) +
-                                      " refers to a missing ball");
-      }
-      const std::uint32_t r = node_component[node];
-      if (root_to_cluster[r] < 0) {
-        root_to_cluster[r] = static_cast<int>(members.size());
-        members.emplace_back();
-      }
-      members[static_cast<std::size_t>(root_to_cluster[r])].push_back(i);
-    }
-  }
-  std::vector<double> cluster_weight(members.size(), 0.0);
-  for (std::size_t c = 0; c < members.size(); ++c)
-    for (std::size_t i : members[c]) cluster_weight[c] += particles[i].weight;
-  std::vector<std::size_t> by_weight(members.size());
+  // 0. The particles that carry the weight: the heaviest ones holding all but
+  // params.negligible_weight of it (the tail of a final cover weighted at τ = 1 holds thousands
+  // of particles with weights of 1e-10 and less; they change no statistic).
+  std::vector<std::size_t> by_weight(n);
   std::iota(by_weight.begin(), by_weight.end(), std::size_t{0});
   std::stable_sort(by_weight.begin(), by_weight.end(), [&](std::size_t a, std::size_t b) {
-    return cluster_weight[a] > cluster_weight[b];
+    return particles[a].weight > particles[b].weight;
   });
-  out.cluster_of.assign(n, -1);
-  for (std::size_t rank = 0; rank < by_weight.size(); ++rank) {
-    const auto& mem = members[by_weight[rank]];
-    ParticleCluster c;
-    c.size = mem.size();
-    c.weight = cluster_weight[by_weight[rank]];
-    c.mean = weighted_stats(particles, mem, symmetry).mean;
-    out.clusters.push_back(c);
-    for (std::size_t i : mem) out.cluster_of[i] = static_cast<int>(rank);
+  double total = 0.0;
+  for (const Particle& p : particles) total += p.weight;
+  if (!(total > 0.0)) throw std::invalid_argument("particle analysis: total weight must be > 0");
+  std::vector<std::size_t> carriers;
+  double held = 0.0;
+  for (std::size_t i : by_weight) {
+    if (!carriers.empty() && held >= (1.0 - params.negligible_weight) * total) break;
+    carriers.push_back(i);
+    held += particles[i].weight;
   }
 
-  // 2. Are the significant clusters symmetric twins of the heaviest?
-  const Pose& main = out.clusters.front().mean;
-  out.clusters.front().symmetry_element = 0;
-  std::size_t significant = 0;
-  for (ParticleCluster& c : out.clusters) {
-    if (c.weight < params.min_cluster_weight && &c != &out.clusters.front()) continue;
-    ++significant;
-    if (&c == &out.clusters.front()) continue;
-    double best = kPi;
-    int best_element = -1;
-    for (std::size_t s = 0; s < symmetry.rotations.size(); ++s) {
-      const double err =
-          continuous_residual(main.rotation * symmetry.rotations[s], c.mean.rotation, symmetry);
-      if (err < best) best = err, best_element = static_cast<int>(s);
+  // 1. Fold every carrier onto the symmetric equivalent closest to the heaviest particle, so
+  // that symmetric twins land on one another; record which element did it.
+  const Quat reference = particles[by_weight.front()].pose.rotation;
+  std::vector<Pose> folded(carriers.size());
+  std::vector<int> element(carriers.size());
+  for (std::size_t k = 0; k < carriers.size(); ++k) {
+    const Pose& p = particles[carriers[k]].pose;
+    const Folded f = fold_to(reference, p.rotation, symmetry);
+    folded[k] = Pose(f.rotation, p.translation);
+    element[k] = f.element;
+  }
+
+  // 2. Neighbourhood graph on the folded poses: its components are the modes modulo symmetry.
+  const std::vector<std::uint32_t> component =
+      connected_components(folded, metric, params.link_radius * final_radius.translation,
+                           params.link_radius * final_radius.rotation);
+
+  // 3. Clusters = (mode, symmetry element) groups: the twins of a mode are the particles it
+  // received from the other elements' sectors.
+  struct Group {
+    std::uint32_t mode;
+    int element;
+    std::vector<std::size_t> members;  // indices into carriers
+    double weight = 0.0;
+  };
+  std::vector<Group> groups;
+  {
+    std::vector<std::pair<std::uint64_t, std::size_t>> key_of(carriers.size());
+    for (std::size_t k = 0; k < carriers.size(); ++k)
+      key_of[k] = {
+          (static_cast<std::uint64_t>(component[k]) << 16) | static_cast<std::uint64_t>(element[k]),
+          k};
+    std::stable_sort(key_of.begin(), key_of.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t q = 0; q < key_of.size(); ++q) {
+      const std::size_t k = key_of[q].second;
+      if (groups.empty() || groups.back().mode != component[k] ||
+          groups.back().element != element[k])
+        groups.push_back({component[k], element[k], {}, 0.0});
+      groups.back().members.push_back(k);
+      groups.back().weight += particles[carriers[k]].weight / total;
     }
-    c.symmetry_residual = best;
-    const bool close_position =
-        (c.mean.translation - main.translation).norm() <= params.symmetry_position_tolerance;
-    if (best <= params.symmetry_angle_tolerance && close_position)
-      c.symmetry_element = best_element;
-    else
-      out.symmetric = false;
   }
-  const std::size_t group_order = symmetry.isotropic ? 1 : symmetry.rotations.size();
-  if (significant > group_order) out.symmetric = false;
+  std::vector<double> mode_weight(carriers.size(), 0.0);
+  for (const Group& g : groups) mode_weight[g.mode] += g.weight;
+  std::vector<std::size_t> order(groups.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return groups[a].weight > groups[b].weight;
+  });
+  const Group& heaviest = groups[order.front()];
+  const std::uint32_t main_mode = heaviest.mode;
 
+  // 4. Symmetric when every significant mode is the main one (its other groups are twins).
+  std::size_t significant_modes = 0;
+  {
+    std::vector<bool> seen(carriers.size(), false);
+    for (const Group& g : groups) {
+      if (seen[g.mode]) continue;
+      seen[g.mode] = true;
+      if (g.mode == main_mode || mode_weight[g.mode] >= params.min_cluster_weight)
+        ++significant_modes;
+    }
+  }
+  out.symmetric = significant_modes == 1;
+  std::size_t significant_twins = 0;  // significant groups of the main mode
+
+  for (std::size_t rank = 0; rank < order.size(); ++rank) {
+    const Group& g = groups[order[rank]];
+    std::vector<std::size_t> idx;
+    for (std::size_t k : g.members) idx.push_back(carriers[k]);
+    ParticleCluster c;
+    c.size = idx.size();
+    c.weight = g.weight;
+    c.mean = weighted_stats(particles, idx, symmetry).mean;
+    if (g.mode == main_mode) {
+      c.symmetry_element = g.element;  // its sector; made relative to the heaviest below
+      if (g.weight >= params.min_cluster_weight || &g == &heaviest) ++significant_twins;
+    } else {
+      c.symmetry_element = -1;
+    }
+    c.kept = out.symmetric ? &g == &heaviest : true;
+    out.clusters.push_back(c);
+    for (std::size_t i : idx) out.cluster_of[i] = static_cast<int>(rank);
+  }
+  // Twins relative to the heaviest cluster: sector elements S_h (heaviest) and S_g relate by
+  // S = S_h⁻¹ S_g (a group element, found by nearest match); the residual compares the means.
+  const ParticleCluster& main_cluster = out.clusters.front();
+  const Quat s_main = symmetry.rotations[static_cast<std::size_t>(heaviest.element)];
+  for (ParticleCluster& c : out.clusters) {
+    if (c.symmetry_element < 0) {
+      c.symmetry_residual =
+          continuous_residual(main_cluster.mean.rotation, c.mean.rotation, symmetry);
+      continue;
+    }
+    const Quat rel =
+        s_main.conjugate() * symmetry.rotations[static_cast<std::size_t>(c.symmetry_element)];
+    int nearest = 0;
+    double nearest_angle = kPi + 1.0;
+    for (std::size_t k = 0; k < symmetry.rotations.size(); ++k) {
+      const double a = rotation_angle(symmetry.rotations[k], rel);
+      if (a < nearest_angle) nearest_angle = a, nearest = static_cast<int>(k);
+    }
+    c.symmetry_element = nearest;
+    c.symmetry_residual = continuous_residual(
+        main_cluster.mean.rotation * symmetry.rotations[static_cast<std::size_t>(nearest)],
+        c.mean.rotation, symmetry);
+  }
+  // Kept particles: the heaviest cluster when symmetric, else every carrier.
   if (out.symmetric) {
-    out.clusters.front().kept = true;
-    for (std::size_t i = 0; i < n; ++i)
-      if (out.cluster_of[i] == 0) out.kept.push_back(i);
+    for (std::size_t k : heaviest.members) out.kept.push_back(carriers[k]);
   } else {
-    for (ParticleCluster& c : out.clusters) c.kept = true;
-    out.kept.resize(n);
-    std::iota(out.kept.begin(), out.kept.end(), std::size_t{0});
+    out.kept = carriers;
   }
-  for (std::size_t i : out.kept) out.kept_weight += particles[i].weight;
+  std::sort(out.kept.begin(), out.kept.end());
+  for (std::size_t i : out.kept) out.kept_weight += particles[i].weight / total;
+  const std::size_t significant = out.symmetric ? significant_twins : significant_modes;
 
-  // 3. Statistics of the kept set.
-  const WeightedStats st = weighted_stats(particles, out.kept, symmetry);
+  // 5. Statistics of the kept set (folded onto the reference's sector when several modes are
+  // kept, so that twins do not inflate the spread).
+  std::vector<Particle> folded_particles;
+  const std::vector<Particle>* stats_set = &particles;
+  if (!out.symmetric) {
+    folded_particles = particles;
+    for (std::size_t k = 0; k < carriers.size(); ++k)
+      folded_particles[carriers[k]].pose = folded[k];
+    stats_set = &folded_particles;
+  }
+  const WeightedStats st = weighted_stats(*stats_set, out.kept, symmetry);
   out.mean = st.mean;
   out.position_covariance = st.position_cov;
   out.orientation_covariance = st.orientation_cov;
   out.covariance = st.cov;
 
-  // 4. PCA; discard the continuous symmetry axis.
+  // 6. PCA; discard the continuous symmetry axis.
   PoseSpread& sp = out.spread;
   principal_axes(st.position_cov, sp.position_std, sp.position_axes);
   principal_axes(st.orientation_cov, sp.orientation_std, sp.orientation_axes);
@@ -320,7 +402,7 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
     if (best_cos >= std::cos(params.symmetry_axis_tolerance)) sp.orientation_discarded[best] = true;
   }
 
-  // 5. Readiness (DESIGN "Readiness").
+  // 7. Readiness (DESIGN "Readiness").
   Readiness& rd = out.readiness;
   rd.position_std = sp.position_std[0];
   std::vector<double> remaining;
@@ -336,7 +418,7 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
   std::string why;
   if (!out.symmetric) {
     why = "the particle set has " + std::to_string(significant) +
-          " significant clusters that the shape's symmetries do not explain";
+          " separate modes (significant clusters the shape's symmetries do not relate)";
   } else {
     why = format("position std %.1f mm on its main axis (limit %.1f mm)", rd.position_std * 1e3,
                  th.max_position_std * 1e3);
@@ -361,8 +443,7 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
 ParticleAnalysis analyze_particles(const ScalingSeriesResult& result, const Symmetry& symmetry,
                                    const AnalysisParams& params) {
   const PoseBallMetric metric(symmetry, result.fold != RotationFold::kNone);
-  return analyze_particles(result.particles, symmetry, metric, result.final_radius, params,
-                           result.support_centres.empty() ? nullptr : &result.support_centres);
+  return analyze_particles(result.particles, symmetry, metric, result.final_radius, params);
 }
 
 }  // namespace ugrasp::estimate

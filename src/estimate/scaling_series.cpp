@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -114,18 +115,21 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
     positions[i] = centres[i].translation;
     keys[i] = metric.key(centres[i].rotation);
   }
-  const TranslationHash hash(positions, 2.0 * r.translation);
+  // Candidates for "earlier centre within 2r" (spatial_hash.hpp: by translation or by
+  // rotation image, whichever is more selective).
+  const PoseNeighbourIndex index(metric, positions, keys, 2.0 * r.translation, 2.0 * r.rotation);
   // Centres in hash order, as float structure of arrays relative to the first centre: the
   // neighbour filter is a conservative superset (thresholds widened far beyond float rounding)
   // that vectorises; the exact double tests below decide.
-  const std::vector<std::uint32_t>& order = hash.order();
+  const std::size_t entries = index.entries();
   const Vec3 origin = n > 0 ? positions[0] : Vec3::Zero();
-  std::vector<float> fx(n), fy(n), fz(n), f0(n), f1(n), f2(n), f3(n);
-  std::vector<std::uint32_t> sidx(n);
+  std::vector<float> fx(entries), fy(entries), fz(entries), f0(entries), f1(entries), f2(entries),
+      f3(entries);
+  std::vector<std::uint32_t> sidx(entries);
   const FloatCentres soa{fx.data(), fy.data(), fz.data(), f0.data(),
                          f1.data(), f2.data(), f3.data()};
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = order[k];
+  for (std::size_t k = 0; k < entries; ++k) {
+    const std::uint32_t j = index.id(k);
     sidx[k] = j;
     const Vec3 p = positions[j] - origin;
     fx[k] = static_cast<float>(p.x());
@@ -152,7 +156,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
                 cz = static_cast<float>(pi.z());
     const float c[4] = {static_cast<float>(keys[i].v[0]), static_cast<float>(keys[i].v[1]),
                         static_cast<float>(keys[i].v[2]), static_cast<float>(keys[i].v[3])};
-    hash.for_each_range_near(positions[i], [&](std::uint32_t b, std::uint32_t e) {
+    index.for_each_range_near(i, [&](std::uint32_t b, std::uint32_t e) {
       // Within a cell, centres are in increasing index: only [b, first index >= i) is earlier.
       const std::uint32_t stop = static_cast<std::uint32_t>(
           std::lower_bound(sidx.begin() + b, sidx.begin() + e, static_cast<std::uint32_t>(i)) -
@@ -281,15 +285,15 @@ double annealed_weights(const std::vector<double>& potentials, double temperatur
 
 // Prune (reference §1.3): systematic (low-variance) resampling of n draws by weight, then the
 // distinct survivors in index order.
-std::vector<std::size_t> prune(const std::vector<double>& weights, Rng rng) {
+std::vector<std::size_t> prune(const std::vector<double>& weights, std::size_t draws, Rng rng) {
   const std::size_t n = weights.size();
   std::vector<std::size_t> survivors;
-  if (n == 0) return survivors;
-  const double step = 1.0 / static_cast<double>(n);
+  if (n == 0 || draws == 0) return survivors;
+  const double step = 1.0 / static_cast<double>(draws);
   double target = rng.uniform() * step;
   double cumulative = weights[0];
   std::size_t i = 0;
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < draws; ++k) {
     while (cumulative < target && i + 1 < n) cumulative += weights[++i];
     if (survivors.empty() || survivors.back() != i) survivors.push_back(i);
     target += step;
@@ -309,6 +313,22 @@ BallRadius scaled(const BallRadius& r, double factor) {
 
 }  // namespace
 
+namespace detail {
+std::vector<Pose> even_density_cover(const PoseBallMetric& metric, const std::vector<Pose>& centres,
+                                     const BallRadius& radius, int per_ball, int max_redraws,
+                                     std::uint64_t seed, unsigned threads,
+                                     std::vector<std::uint32_t>* parent) {
+  CoverRequest request;
+  request.radius = radius;
+  request.per_ball = per_ball;
+  request.max_redraws = max_redraws;
+  CoverOutcome out =
+      ugrasp::estimate::even_density_cover(metric, centres, request, Rng(seed), threads);
+  if (parent) *parent = std::move(out.parent);
+  return std::move(out.particles);
+}
+}  // namespace detail
+
 void validate(const ScalingSeriesParams& p) {
   auto fail = [](const std::string& what) {
     throw std::invalid_argument("scaling series: " + what);
@@ -326,6 +346,7 @@ void validate(const ScalingSeriesParams& p) {
   if (!(p.zoom > 0.0 && p.zoom < 1.0)) fail("zoom must be in (0, 1)");
   if (p.max_redraws < 0) fail("max_redraws must be >= 0");
   if (p.max_particles < 1) fail("max_particles must be >= 1");
+  if (p.max_final_particles < 1) fail("max_final_particles must be >= 1");
   if (p.initial_centre && (!p.initial_centre->translation.allFinite() ||
                            !p.initial_centre->rotation.coeffs().allFinite()))
     fail("initial_centre must be finite");
@@ -369,13 +390,14 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     request.max_redraws = params.max_redraws;
     const double expected = acceptance * static_cast<double>(centres.size()) *
                             static_cast<double>(params.per_neighborhood);
-    const double cap = static_cast<double>(params.max_particles);
+    const std::size_t cap_n = final_step ? params.max_final_particles : params.max_particles;
+    const double cap = static_cast<double>(cap_n);
     request.draw_probability = expected > cap ? cap / expected : 1.0;
     cover = even_density_cover(metric, centres, request, cover_stream(root, n), params.threads);
     if (cover.draws > 0)
       acceptance = static_cast<double>(cover.particles.size()) / static_cast<double>(cover.draws);
     tr.capped = request.draw_probability < 1.0;
-    tr.capped = apply_cap(cover, params.max_particles) || tr.capped;
+    tr.capped = apply_cap(cover, cap_n) || tr.capped;
     result.cap_hit = result.cap_hit || tr.capped;
     const std::vector<Pose>& particles = cover.particles;
     tr.particles = particles.size();
@@ -385,7 +407,8 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     tr.effective_sample_size = annealed_weights(potentials, tr.temperature, weights);
 
     if (!final_step) {
-      const std::vector<std::size_t> survivors = prune(weights, prune_stream(root, n));
+      const std::size_t draws = particles.size();
+      const std::vector<std::size_t> survivors = prune(weights, draws, prune_stream(root, n));
       centres.clear();
       for (std::size_t s : survivors) centres.push_back(particles[s]);
       tr.survivors = centres.size();

@@ -1,5 +1,6 @@
-// A translation-only spatial hash for neighbour queries among particle positions (private to
-// src/estimate). Points are bucketed in cubic cells of side `cell` and stored sorted by cell
+// A spatial hash of 3D keys for neighbour queries among particles (private to src/estimate): the
+// keys are positions, or 3D images of rotations (scaling_series.cpp). Points are bucketed in cubic
+// cells of side `cell` and stored sorted by cell
 // (`order()`: position k of the sorted order holds point order()[k]; increasing index within a
 // cell). for_each_range_near(p, f) calls f(begin, end) with the sorted-order range of each
 // non-empty cell among the 27 around p, i.e. a superset of the points within `cell` of p;
@@ -13,9 +14,11 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "ugrasp/core/pose.hpp"
+#include "ugrasp/estimate/pose_ball.hpp"
 
 namespace ugrasp::estimate {
 
@@ -41,11 +44,16 @@ class TranslationHash {
       std::size_t h = mix(k) & mask_;
       while (table_[h].end != 0) h = (h + 1) & mask_;
       table_[h] = Slot{k, static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e)};
+      collisions_ += static_cast<std::uint64_t>(e - b) * static_cast<std::uint64_t>(e - b);
       b = e;
     }
   }
 
   const std::vector<std::uint32_t>& order() const { return order_; }
+
+  /// Σ over cells of (points in the cell)²: how many pairs a neighbour scan would test, up to
+  /// the 27-cell factor; used to pick the more selective of two hashes.
+  std::uint64_t collisions() const { return collisions_; }
 
   template <class F>
   void for_each_near(const Vec3& p, F&& f) const {
@@ -105,6 +113,67 @@ class TranslationHash {
   std::vector<std::uint32_t> order_;
   std::vector<Slot> table_;
   std::size_t mask_ = 0;
+  std::uint64_t collisions_ = 0;
+};
+
+/// Candidate neighbours of poses within (radius_t, radius_r) under a PoseBallMetric: a hash on
+/// translation (cell radius_t) or on the rotation image (cell image_cell(radius_r), sign-flipped
+/// copies for quaternions near w = 0), whichever files fewer pairs together (Σ count² over
+/// cells). The poses spread mostly in translation early in a run and mostly in rotation late
+/// (the posterior is broad in orientation), so each choice wins somewhere; both give supersets
+/// of the true neighbours, in increasing pose index within a cell.
+class PoseNeighbourIndex {
+ public:
+  PoseNeighbourIndex(const PoseBallMetric& metric, const std::vector<Vec3>& positions,
+                     const std::vector<RotationKey>& keys, double radius_t, double radius_r)
+      : metric_(metric), positions_(positions), keys_(keys), hash_(positions, radius_t) {
+    const std::size_t n = positions.size();
+    ids_.resize(n);
+    std::iota(ids_.begin(), ids_.end(), 0u);
+    // Rotation images only pay when the rotation radius is small; with cell <= 0.4 a pose and
+    // its sign-flipped copy (|image| >= 0.92) are never both near one query.
+    if (metric.fold() == RotationFold::kIsotropic || metric.image_cell(radius_r) > 0.4) return;
+    const double cell = metric.image_cell(radius_r);
+    std::vector<Vec3> images;
+    std::vector<std::uint32_t> ids;
+    images.reserve(n + n / 4);
+    ids.reserve(n + n / 4);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Vec3 image = metric.rotation_image(keys[i]);
+      images.push_back(image);
+      ids.push_back(i);
+      if (metric.fold() == RotationFold::kNone && std::abs(keys[i].v[0]) <= cell) {
+        images.push_back(-image);
+        ids.push_back(i);
+      }
+    }
+    TranslationHash by_rotation(images, cell);
+    if (by_rotation.collisions() < hash_.collisions()) {
+      hash_ = std::move(by_rotation);
+      ids_ = std::move(ids);
+      by_rotation_ = true;
+    }
+  }
+
+  bool by_rotation() const { return by_rotation_; }
+  /// Entries in hash order: entry k is pose id(k).
+  std::size_t entries() const { return hash_.order().size(); }
+  std::uint32_t id(std::size_t k) const { return ids_[hash_.order()[k]]; }
+
+  /// f(begin, end) for the ranges of entries (hash order) near pose i.
+  template <class F>
+  void for_each_range_near(std::size_t i, F&& f) const {
+    hash_.for_each_range_near(by_rotation_ ? metric_.rotation_image(keys_[i]) : positions_[i],
+                              std::forward<F>(f));
+  }
+
+ private:
+  const PoseBallMetric& metric_;
+  const std::vector<Vec3>& positions_;
+  const std::vector<RotationKey>& keys_;
+  TranslationHash hash_;
+  std::vector<std::uint32_t> ids_;
+  bool by_rotation_ = false;
 };
 
 }  // namespace ugrasp::estimate

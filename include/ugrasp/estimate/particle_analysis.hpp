@@ -1,15 +1,23 @@
 // What the particle set says about the pose (paper §3.3): clusters, symmetry pruning, mean and
 // covariance, principal axes of the spread, and the readiness-to-grasp decision.
 //
-//  1. Clusters: a neighbourhood graph links two balls of V_N (or two particles) when they are
-//     within `link_radius` times the final δ-ball radius in both translation and rotation (the
-//     Scaling Series metric, pose_ball.hpp); its connected components are the clusters, their
-//     weights summed.
-//  2. Symmetry: when every significant cluster is the heaviest one moved by an element of the
-//     shape's symmetry group (cluster count <= group order; relative rotation of the cluster
-//     means within `symmetry_angle_tolerance` of an element, positions within
-//     `symmetry_position_tolerance`), only the heaviest cluster is kept. Otherwise the set is
-//     genuinely multimodal: everything is kept and the pose is not ready to grasp.
+//  1. Fold: every particle is replaced by its symmetric equivalent (pose·S, S in the shape's
+//     group, twist about a continuous axis) closest to the heaviest particle, and the element S
+//     is recorded. Twins then coincide.
+//  2. Modes: a neighbourhood graph links two folded particles within `link_radius` times the
+//     final δ-ball radius in both translation and rotation (the Scaling Series metric,
+//     pose_ball.hpp); its connected components are the modes of the set modulo symmetry.
+//  3. Clusters = (mode, element) groups, weights summed: a mode's groups are symmetric twins
+//     (their count is at most the group order and their relative transforms are group elements
+//     by construction; the residual between their means is reported). When the set has a
+//     single significant mode the clusters are consistent with the symmetries and only the
+//     heaviest one is kept (§3.3). Otherwise the set is genuinely multimodal: every particle is
+//     kept (folded for the statistics) and the pose is not ready to grasp.
+//     A mode that straddles a sector boundary (equally far from two images of the heaviest
+//     particle, e.g. 90° about an axis of a box) is folded into two pieces and counted twice.
+//     Why fold before linking, not link then compare cluster means: the final set samples broad
+//     posteriors sparsely, so a single mode breaks into many fragments whose means match no
+//     symmetry element within any useful tolerance (docs/estimate.md).
 //  3. Statistics of the kept particles (weights renormalised): the weighted quaternion mean of
 //     Markley et al. 2007 (eigenvector of Σ wᵢ qᵢqᵢᵀ with the largest eigenvalue; reference
 //     §3.1), orientation deviations in the log map at the mean (reference §3.2), position mean
@@ -53,17 +61,18 @@ struct ReadinessThresholds {
 
 struct AnalysisParams {
   /// Graph edge length in units of the final δ-ball radius (both components). Range > 0;
-  /// default 2: two draws of the same final ball are always linked, balls that overlap chain.
-  double link_radius = 2.0;
-  /// Clusters lighter than this (total weight) are not tested against the symmetries and are
-  /// dropped when the rest is symmetric. Range [0, 1); default 0.01.
-  double min_cluster_weight = 0.01;
-  /// A cluster is a symmetric twin of the heaviest when its mean rotation is within this angle
-  /// (rad) of the heaviest's mean times a symmetry element (modulo the continuous axis) ...
-  /// Range > 0; default 10° (about 3 final δ_r of Appendix A's schedule).
-  double symmetry_angle_tolerance = 10.0 * kPi / 180.0;
-  /// ... and its mean position within this distance (m). Range > 0; default 1 cm.
-  double symmetry_position_tolerance = 0.01;
+  /// default 4: the balls of V_N are resampled from a thinned cover and lie 1.1–1.4 δ from
+  /// their nearest neighbour (median; 90 % below 2.4 δ, docs/estimate.md), so 4 δ joins them
+  /// into their components, while symmetric twins (>= 90° apart, about 28 δ_r) never link.
+  double link_radius = 4.0;
+  /// Modes and twins lighter than this (fraction of the total weight) do not count as
+  /// significant: a lighter secondary mode does not make the set multimodal (it is reported,
+  /// and dropped with the other clusters). Range [0, 1); default 0.05: the robust grasp score
+  /// Σ wᵢ p(S | T, Xᵢ) (Eq. 7) cannot move by more than the mode's weight.
+  double min_cluster_weight = 0.05;
+  /// The lightest particles holding together at most this fraction of the weight are left out
+  /// (cluster -1): the final cover's tail. Range [0, 0.01]; default 1e-6.
+  double negligible_weight = 1e-6;
   /// An orientation principal axis within this angle (rad) of the continuous symmetry axis is
   /// discarded. Range (0, π/2]; default 20°.
   double symmetry_axis_tolerance = 20.0 * kPi / 180.0;
@@ -78,10 +87,12 @@ struct ParticleCluster {
   double weight = 0.0;
   Pose mean;
   bool kept = false;
-  /// Index into Symmetry::rotations of the element that maps the heaviest cluster onto this
-  /// one (0 for the heaviest itself), or -1 when none matches.
+  /// For a cluster of the main mode: the index into Symmetry::rotations of the element S that
+  /// maps the heaviest cluster onto this one (pose → pose·S; 0 for the heaviest itself); -1 for
+  /// a cluster of another mode.
   int symmetry_element = -1;
-  /// Rotation residual (rad) of that match, modulo the continuous axis.
+  /// Rotation (rad, modulo the continuous axis) between this cluster's mean and the heaviest
+  /// cluster's mean moved by S (for another mode: the plain rotation between the means).
   double symmetry_residual = 0.0;
 };
 
@@ -109,7 +120,8 @@ struct ParticleAnalysis {
   std::vector<ParticleCluster> clusters;
   /// Cluster index of each input particle.
   std::vector<int> cluster_of;
-  /// The significant clusters are symmetric twins: only the heaviest is kept.
+  /// The set has one significant mode (its clusters are symmetric twins): only the heaviest
+  /// cluster is kept.
   bool symmetric = true;
   /// Indices of the kept particles and their total weight in the input set.
   std::vector<std::size_t> kept;
@@ -130,17 +142,12 @@ struct ParticleAnalysis {
 Quat markley_mean(const std::vector<Quat>& rotations, const std::vector<double>& weights);
 
 /// §3.3 on a weighted particle set. `metric` must be the one the set was sampled with (its
-/// fold), `final_radius` the set's δ (ScalingSeriesResult::final_radius). With `centres` (the
-/// balls of V_N, ScalingSeriesResult::support_centres, and Particle::ball valid) the graph
-/// links overlapping balls and each particle joins its ball's component: the clusters are the
-/// connected components of V_N itself, which a thinned cover (max_particles) cannot fragment.
-/// Without, it links the particles themselves.
+/// fold), `final_radius` the set's δ (ScalingSeriesResult::final_radius).
 ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const Symmetry& symmetry,
                                    const PoseBallMetric& metric, const BallRadius& final_radius,
-                                   const AnalysisParams& params = {},
-                                   const std::vector<Pose>* centres = nullptr);
+                                   const AnalysisParams& params = {});
 
-/// Convenience: the same on a ScalingSeriesResult (with its support centres).
+/// Convenience: the same on a ScalingSeriesResult.
 ParticleAnalysis analyze_particles(const ScalingSeriesResult& result, const Symmetry& symmetry,
                                    const AnalysisParams& params = {});
 

@@ -85,10 +85,34 @@ class PoseBallMetric {
   /// The threshold that close() compares against for rotation radius `radius` (rad): the cosine
   /// of the half angle for quaternions, of the angle for axis directions. Radii >= pi accept all.
   double cos_threshold(double radius) const {
-    const double r = std::min(std::max(radius, 0.0), kPi);
+    if (radius >= kPi) return -2.0;  // the whole space (no rounding at cos(pi) = -1)
+    const double r = std::max(radius, 0.0);
     if (fold_ == RotationFold::kNone) return std::cos(0.5 * r);
     if (fold_ == RotationFold::kAxis) return std::cos(r);
     return -2.0;
+  }
+
+  /// A 3D image of a rotation for spatial hashing: the vector part of the quaternion with
+  /// w >= 0 (kNone), the axis direction (kAxis), zero (kIsotropic). Two rotations within
+  /// `radius` have images within image_cell(radius) in every coordinate — for kNone only up to
+  /// the sign of the quaternion: a rotation whose |w| <= image_cell(radius) must also be filed
+  /// under the negated image.
+  Vec3 rotation_image(const RotationKey& k) const {
+    if (fold_ == RotationFold::kNone) {
+      const double sign = k.v[0] < 0.0 ? -1.0 : 1.0;
+      return sign * Vec3(k.v[1], k.v[2], k.v[3]);
+    }
+    if (fold_ == RotationFold::kAxis) return k.v.head<3>();
+    return Vec3::Zero();
+  }
+  /// The chord bound behind rotation_image: 2 sin(radius/4) for quaternions (the chord
+  /// min ‖q ∓ q'‖ of rotations `radius` apart), 2 sin(radius/2) for axis directions; widened by
+  /// a relative 1e-6 for rounding.
+  double image_cell(double radius) const {
+    const double r = std::min(std::max(radius, 0.0), kPi);
+    const double chord =
+        fold_ == RotationFold::kNone ? 2.0 * std::sin(0.25 * r) : 2.0 * std::sin(0.5 * r);
+    return chord * (1.0 + 1e-6) + 1e-12;
   }
 
   /// dist(a, b) <= radius, with `threshold` = cos_threshold(radius). Exact, no acos.

@@ -64,10 +64,15 @@ struct ScalingSeriesParams {
   /// first ball that contains it), so the final weights are unbiased importance weights;
   /// redraws over-sample partly covered balls (docs/estimate.md measures it). Range >= 0.
   int max_redraws = 0;
-  /// Cap on the particles of one cover. Above it the cover is thinned deterministically
-  /// (every k-th draw) and `cap_hit` is reported. Range >= 1; default 60000 (docs/estimate.md:
-  /// the paper's four cases peak below 20000 with the continuous symmetries folded).
-  std::size_t max_particles = 60000;
+  /// Cap on the particles of one cover (iterations 1..N). Above it the draws are thinned
+  /// uniformly (each made with probability cap / expected, the density staying even) and
+  /// `cap_hit` is reported. Range >= 1; default 3000 (docs/estimate.md: the paper's schedule
+  /// asks for 10^4–10^5 particles per iteration on 20-point clouds, whose posteriors are broad
+  /// in orientation; 3000 keeps an estimate near 0.1–0.3 s on 2 cores).
+  std::size_t max_particles = 3000;
+  /// The same cap for the final cover (the returned set), which sets how finely the posterior
+  /// is represented. Range >= 1; default 20000.
+  std::size_t max_final_particles = 20000;
   /// Fold the shape's continuous symmetry (sphere: all rotations; cylinder: its axis) out of
   /// the state (pose_ball.hpp). Default true; false samples all of SO(3) (docs/estimate.md).
   bool fold_continuous_symmetry = true;
@@ -136,6 +141,17 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
                                        const PotentialFunction& potential,
                                        const ScalingSeriesParams& params,
                                        const ProgressFunction& progress = {});
+
+namespace detail {
+/// The Even Density Cover of Algorithm 2 on its own (for tests): for each centre in order, up
+/// to `per_ball` draws uniform in its ball, each rejected (and redrawn at most `max_redraws`
+/// times) when it lies in the ball of an earlier centre. `parent`, if given, receives the
+/// centre index of each draw.
+std::vector<Pose> even_density_cover(const PoseBallMetric& metric, const std::vector<Pose>& centres,
+                                     const BallRadius& radius, int per_ball, int max_redraws,
+                                     std::uint64_t seed, unsigned threads,
+                                     std::vector<std::uint32_t>* parent = nullptr);
+}  // namespace detail
 
 /// V_0's default centre: the barycentre of `points` with identity orientation (Appendix A).
 inline Pose barycentre_pose(const std::vector<Vec3>& points) {

@@ -1,0 +1,192 @@
+// `ugrasp estimate`: the pose distribution of an object of known shape from a sparse cloud
+// (paper §3; include/ugrasp/estimate/estimate.hpp, docs/estimate.md).
+//
+//   ugrasp estimate --shape SPEC --cloud FILE --viewpoint X,Y,Z [--sigma S] [--iterations N]
+//                   [--per-neighborhood M] [--keep-fraction F] [--seed K] [--threads T]
+//                   [-o particles.json] [--ply FILE]
+//
+// Writes particles.json (ugrasp.particles/1) to -o FILE or stdout, and with --ply the particles
+// as small coordinate frames coloured by weight. A progress bar goes to stderr when stderr is a
+// terminal. Everything is checked before the estimate runs; bad input exits 2 naming the option
+// or the file and field, and no output file is written.
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <variant>
+
+#include "command.hpp"
+#include "ugrasp/core/error.hpp"
+#include "ugrasp/estimate/estimate.hpp"
+#include "ugrasp/estimate/particles_file.hpp"
+#include "ugrasp/io/output_file.hpp"
+#include "ugrasp/io/parse.hpp"
+#include "ugrasp/io/point_cloud.hpp"
+#include "ugrasp/io/shape_spec.hpp"
+
+namespace ugrasp::cli {
+namespace {
+
+struct EstimateArgs {
+  std::string shape, cloud, viewpoint;
+  std::string sigma = "0.005", iterations = "35", per_neighborhood = "15", keep_fraction = "0.8";
+  std::string seed = "1", threads = "0", max_particles, max_final_particles, ray_stretch = "1";
+  std::string output, ply;
+  bool no_fold = false;
+};
+
+double parse_number(const std::string& text, const std::string& option) {
+  return io::parse_numbers(text, 1, option)[0];
+}
+
+std::uint64_t parse_count(const std::string& text, const std::string& option) {
+  std::uint64_t v = 0;
+  const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size())
+    throw InputError(option, "'" + text + "' is not a non-negative integer");
+  return v;
+}
+
+std::uint64_t parse_positive_count(const std::string& text, const std::string& option,
+                                   std::uint64_t max) {
+  const std::uint64_t v = parse_count(text, option);
+  if (v == 0) throw InputError(option, "must be a positive count (got 0)");
+  if (v > max) throw InputError(option, "must be at most " + std::to_string(max));
+  return v;
+}
+
+// A one-line bar on stderr, only when stderr is a terminal (DESIGN "Command line").
+class ProgressBar {
+ public:
+  ProgressBar() : enabled_(isatty(fileno(stderr)) == 1) {}
+  void update(int done, int total) {
+    if (!enabled_ || total <= 0) return;
+    const int width = 30, filled = width * done / total;
+    std::fprintf(stderr, "\rugrasp estimate [%.*s%*s] %d/%d", filled,
+                 "##############################", width - filled, "", done, total);
+    if (done >= total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_;
+};
+
+int run_estimate(const EstimateArgs& a) {
+  const double t_start = estimate::monotonic_seconds();
+  // 1. Options, before any file is read.
+  estimate::EstimateOptions opt;
+  opt.likelihood.noise.sigma = parse_number(a.sigma, "--sigma");
+  if (!(opt.likelihood.noise.sigma > 0.0))
+    throw InputError("--sigma", "must be a positive number of metres (got " + a.sigma + ")");
+  opt.likelihood.noise.ray_stretch = parse_number(a.ray_stretch, "--ray-stretch");
+  if (!(opt.likelihood.noise.ray_stretch >= 1.0))
+    throw InputError("--ray-stretch", "must be >= 1 (got " + a.ray_stretch + ")");
+  opt.likelihood.keep_fraction = parse_number(a.keep_fraction, "--keep-fraction");
+  if (!(opt.likelihood.keep_fraction > 0.0 && opt.likelihood.keep_fraction <= 1.0))
+    throw InputError("--keep-fraction", "must be in (0, 1] (got " + a.keep_fraction + ")");
+  opt.series.iterations =
+      static_cast<int>(parse_positive_count(a.iterations, "--iterations", 1000));
+  opt.series.per_neighborhood =
+      static_cast<int>(parse_positive_count(a.per_neighborhood, "--per-neighborhood", 10000));
+  opt.series.seed = parse_count(a.seed, "--seed");
+  opt.series.threads = static_cast<unsigned>(parse_count(a.threads, "--threads"));
+  if (opt.series.threads > 1024) throw InputError("--threads", "must be at most 1024");
+  if (!a.max_particles.empty())
+    opt.series.max_particles = parse_positive_count(a.max_particles, "--max-particles", 100000000);
+  if (!a.max_final_particles.empty())
+    opt.series.max_final_particles =
+        parse_positive_count(a.max_final_particles, "--max-final-particles", 100000000);
+  opt.series.fold_continuous_symmetry = !a.no_fold;
+  if (!a.output.empty() && a.output == a.ply)
+    throw InputError("--ply", "must differ from the -o file");
+
+  // 2. Inputs.
+  const AnyShape shape = io::load_shape(a.shape, "--shape");
+  const PointCloud cloud = io::read_point_cloud(a.cloud);
+  Vec3 viewpoint;
+  std::string viewpoint_source = "--viewpoint";
+  if (!a.viewpoint.empty()) {
+    viewpoint = io::parse_vec3(a.viewpoint, "--viewpoint");
+  } else if (cloud.viewpoint) {
+    viewpoint = cloud.viewpoint->translation;
+    viewpoint_source = "cloud file";
+  } else {
+    throw InputError("--viewpoint", "missing: give the camera position X,Y,Z (the cloud file " +
+                                        a.cloud + " records no viewpoint)");
+  }
+  estimate::validate_estimate_input(cloud.points, viewpoint, opt, a.cloud);
+
+  // 3. Estimate.
+  ProgressBar bar;
+  const estimate::PoseEstimate est = std::visit(
+      [&](const auto& s) {
+        return estimate::estimate_pose(s, cloud.points, viewpoint, opt,
+                                       [&bar](int done, int total) { bar.update(done, total); });
+      },
+      shape);
+
+  // 4. Outputs: everything is formatted before anything is written.
+  estimate::ParticlesFileContext ctx;
+  ctx.shape = a.shape;
+  ctx.shape_description = describe(shape);
+  ctx.cloud = a.cloud;
+  ctx.viewpoint = viewpoint;
+  ctx.viewpoint_source = viewpoint_source;
+  ctx.options = opt;
+  std::string ply_bytes;
+  if (!a.ply.empty()) {
+    estimate::FramesPlyOptions po;
+    po.axis_length =
+        0.5 * std::visit([](const auto& s) { return double(s.bounding_radius()); }, shape);
+    ply_bytes = estimate::particle_frames_ply(est.series.particles, po);
+  }
+  ctx.total_seconds = estimate::monotonic_seconds() - t_start;
+  const std::string json_text = estimate::particles_json(est, ctx);
+  if (!a.ply.empty()) io::write_file_atomically(a.ply, ply_bytes);
+  io::write_output(a.output, json_text);
+  return 0;
+}
+
+CommandRegistration reg(
+    "estimate",
+    "Pose distribution of a known object from a sparse cloud (Scaling Series particle filter)",
+    [](CLI::App& app) -> RunFn {
+      auto args = std::make_shared<EstimateArgs>();
+      app.add_option("--shape", args->shape,
+                     "SPEC: box:SX,SY,SZ | cylinder:R,H | sphere:R | mesh:PATH[,SCALE] | "
+                     "object .yaml")
+          ->required();
+      app.add_option("--cloud", args->cloud, "Point cloud (.ply, .pcd, .xyz), metres, world frame")
+          ->required();
+      app.add_option("--viewpoint", args->viewpoint,
+                     "Camera position X,Y,Z, world frame (default: the one the cloud file "
+                     "records, if any)");
+      app.add_option("--sigma", args->sigma, "Sensor noise std per axis, m (0.005)");
+      app.add_option("--ray-stretch", args->ray_stretch,
+                     "Noise std along each viewing ray = this times sigma (1)");
+      app.add_option("--iterations", args->iterations, "Scaling Series iterations N (35)");
+      app.add_option("--per-neighborhood", args->per_neighborhood,
+                     "Particles per delta-neighbourhood M (15)");
+      app.add_option("--keep-fraction", args->keep_fraction,
+                     "Fraction of best-explained points that count, (0, 1] (0.8)");
+      app.add_option("--max-particles", args->max_particles,
+                     "Cap on the particles of one iteration (default in docs/estimate.md)");
+      app.add_option("--max-final-particles", args->max_final_particles,
+                     "Cap on the returned particle set");
+      app.add_flag("--no-fold", args->no_fold,
+                   "Sample rotations about a continuous symmetry axis too (slower)");
+      app.add_option("--seed", args->seed, "Random seed (1)");
+      app.add_option("--threads", args->threads, "Worker threads, 0 = all cores (0)");
+      app.add_option("-o,--output", args->output, "particles.json (default: stdout)");
+      app.add_option("--ply", args->ply, "Particles as coordinate frames (PLY mesh)");
+      return [args] { return run_estimate(*args); };
+    },
+    30);
+
+}  // namespace
+}  // namespace ugrasp::cli
