@@ -104,6 +104,16 @@ TEST(CliSynth, BadInputExitsTwoAndWritesNothing) {
   expect_failure("--shape mesh:/no/such.stl" + kCommon + " -o old.ply",
                  "mesh file '/no/such.stl' does not exist");
   expect_failure("--shape /no/such/object.yaml" + kCommon + " -o old.ply", "no such file");
+  {
+    // A mesh with no triangles (three vertices, no faces) and NaN in the pose.
+    test::ScratchDir mesh_dir("cli_mesh");
+    const std::string points = mesh_dir.file("points.obj");
+    test::write_bytes(points, "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    expect_failure("--shape mesh:" + points + kCommon + " -o old.ply", points);
+  }
+  expect_failure(
+      "--shape sphere:0.02 --pose -0.35,nan,0,1,0,0,0 --viewpoint 0,0,0 --points 5 -o old.ply",
+      "--pose: value 2 is not finite");
   expect_failure(ok + " --sigma -1 -o old.ply", "--sigma: must be >= 0");
   expect_failure(ok + " --sigma abc -o old.ply", "--sigma: value 1 ('abc') is not a number");
   expect_failure(ok + " --outliers 1.5 -o old.ply", "--outliers: must be a fraction in [0, 1]");
