@@ -160,10 +160,7 @@ CommandRegistration reg(
     "Synthetic sparse, noisy, non-uniform cloud of a known object at a known pose, with truth",
     [](CLI::App& app) -> RunFn {
       auto args = std::make_shared<SynthArgs>();
-      app.add_option("--shape", args->shape,
-                     "SPEC: box:SX,SY,SZ | cylinder:R,H | sphere:R | mesh:PATH[,SCALE] | "
-                     "object .yaml")
-          ->required();
+      app.add_option("--shape", args->shape, io::kShapeSpecSyntax)->required();
       app.add_option("--pose", args->pose, "Object pose X,Y,Z,QW,QX,QY,QZ (world frame)")
           ->required();
       app.add_option("--viewpoint", args->viewpoint, "Camera position X,Y,Z (world frame)")

@@ -18,6 +18,10 @@
 
 namespace ugrasp::io {
 
+/// The SPEC syntax in one line, for the --shape help text of every command.
+inline constexpr const char* kShapeSpecSyntax =
+    "SPEC: box:SX,SY,SZ | cylinder:R,H | sphere:R | mesh:PATH[,SCALE] | object .yaml";
+
 /// Builds the shape a SPEC names.
 AnyShape load_shape(const std::string& spec, const std::string& what = "shape");
 
