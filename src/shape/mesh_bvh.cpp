@@ -20,7 +20,7 @@ constexpr int kGridMaxTriangles = 1024;  // candidate grid only for meshes up to
 constexpr int kGridCellsPerTriangle = 128;
 constexpr int kGridMaxCells = 32768;
 constexpr int kGridMaxEntries = 24;
-constexpr double kGridMargin = 0.25;  // of the largest side: how far out the grid reaches
+constexpr double kGridMargin = 0.15;  // of the largest side: how far out the grid reaches
 constexpr int kSweep = 256;           // full SAH sweep up to this many triangles, bins above
 constexpr int kMedianDepth = 40;      // below this depth split at the median: depth stays bounded
 constexpr int kMaxStack = 256;        // >= 3 * (kMedianDepth + 31) + 1 pending children
@@ -651,7 +651,7 @@ void Bvh::build_grid() {
   entries_.clear();
   int real = 0;
   for (const auto& t : tris_) real += t.ab2 > 0.0;
-  if (real > kGridMaxTriangles) return;
+  if (real > kGridMaxTriangles || tris_.size() > 65535) return;
   Eigen::AlignedBox3d box;
   for (const auto& t : tris_) {
     if (!(t.ab2 > 0.0)) continue;  // unused lane
@@ -669,6 +669,7 @@ void Bvh::build_grid() {
     grid_n_[a] = std::max(1, static_cast<int>(std::ceil(box.sizes()[a] / grid_h_)));
   grid_origin_ = box.min();
   const double hd = 0.5 * std::sqrt(3.0) * grid_h_;
+  grid_unit_ = grid_h_ / 256.0;
   cells_.assign(static_cast<std::size_t>(grid_n_[0]) * grid_n_[1] * grid_n_[2], GridCell{});
   std::vector<std::pair<double, std::uint32_t>> near;
   const double inf = std::numeric_limits<double>::infinity();
@@ -689,7 +690,10 @@ void Bvh::build_grid() {
         cell.first = static_cast<std::uint32_t>(entries_.size());
         cell.count = static_cast<std::uint32_t>(keep);
         for (int k = 0; k < keep; ++k)
-          entries_.push_back({near[k].second, round_down(std::max(0.0, near[k].first - hd))});
+          entries_.push_back(
+              {static_cast<std::uint16_t>(near[k].second),
+               static_cast<std::uint16_t>(
+                   std::min(65535.0, std::floor(std::max(0.0, near[k].first - hd) / grid_unit_)))});
         cell.reach = round_down(keep < m ? near[keep].first - hd : radius - hd);
       }
 }
@@ -714,7 +718,7 @@ MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
   bool done = false;
   for (std::uint32_t k = cell.first, e = cell.first + cell.count; k < e; ++k) {
     const GridEntry& entry = entries_[k];
-    if (entry.lower >= best) {
+    if (entry.lower * grid_unit_ >= best) {  // lower * unit never exceeds the true bound
       done = true;
       break;
     }

@@ -65,8 +65,8 @@ struct alignas(64) BvhNode4 {
 /// their distance from any point of the cell, and `reach`, a lower bound on the distance of every
 /// triangle not listed.
 struct GridEntry {
-  std::uint32_t tri;  // index into Bvh::tris_
-  float lower;
+  std::uint16_t tri;    // index into Bvh::tris_ (grids are built for small meshes only)
+  std::uint16_t lower;  // in units of Bvh::grid_unit_, rounded down
 };
 struct GridCell {
   std::uint32_t first = 0;
@@ -111,6 +111,7 @@ class Bvh {
   // Candidate grid: cells of side grid_h_ from grid_origin_, grid_n_ per axis, x fastest.
   Vec3 grid_origin_ = Vec3::Zero();
   double grid_h_ = 0.0;
+  double grid_unit_ = 0.0;  // of GridEntry::lower: grid_h_ / 256
   int grid_n_[3] = {0, 0, 0};
   std::vector<GridCell> cells_;
   std::vector<GridEntry> entries_;

@@ -57,7 +57,7 @@ struct MeshOptions {
   int leaf_size = 4;
   /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles around
   /// the surface that answers most queries near it without the tree (about 2x fewer
-  /// instructions there; for the 152-triangle horse 40 ms to build and 1.6 MB; at most 32768
+  /// instructions there; for the 152-triangle horse 40 ms to build and 0.85 MB; at most 32768
   /// cells; docs/shapes.md "Candidate grid"). Exact either way.
   bool candidate_grid = true;
 };
