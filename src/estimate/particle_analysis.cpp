@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "spatial_hash.hpp"
 
@@ -59,11 +60,17 @@ double continuous_residual(const Quat& a, const Quat& b, const Symmetry& sym) {
   return std::acos(std::clamp((a * k).dot(b * k), -1.0, 1.0));
 }
 
-// Component id (the smallest member index) of each pose in the graph that links two poses
-// within (link_t, link_r) of each other under `metric`.
+// Component id (a member index) of each pose in the graph that links two poses within
+// (link_t, link_r) of each other under `metric`. The poses come heaviest first: the first
+// `exact` are linked exhaustively (single linkage; pairs already in one component are skipped
+// before any distance is computed). Each later pose joins one component: that of the first
+// exact pose with the same `group` (for the Scaling Series, the same ball of V_N and fold
+// element: a draw of the same ball, so normally within 2δ) if it is within the link distance,
+// else that of the first exact pose within it found by the hash, or it stays alone.
 std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
+                                                const std::vector<std::uint64_t>& group,
                                                 const PoseBallMetric& metric, double link_t,
-                                                double link_r) {
+                                                double link_r, std::size_t exact) {
   const std::size_t n = poses.size();
   std::vector<Vec3> positions(n);
   std::vector<RotationKey> keys(n);
@@ -74,15 +81,35 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
   const PoseNeighbourIndex index(metric, positions, keys, link_t > 0.0 ? link_t : 1.0, link_r);
   const double link_t2 = link_t * link_t;
   const double cos_link = metric.cos_threshold(link_r);
+  auto linked = [&](std::size_t i, std::uint32_t j) {
+    return (positions[j] - positions[i]).squaredNorm() <= link_t2 &&
+           metric.close(keys[i], keys[j], cos_link);
+  };
+  std::unordered_map<std::uint64_t, std::uint32_t> first_of_group;
   DisjointSets sets(n);
   for (std::size_t i = 0; i < n; ++i) {
+    const auto self = static_cast<std::uint32_t>(i);
+    if (i < exact) {
+      first_of_group.emplace(group[i], self);
+    } else {
+      const auto it = first_of_group.find(group[i]);
+      if (it != first_of_group.end() && linked(i, it->second)) {
+        sets.unite(self, it->second);
+        continue;
+      }
+    }
+    const std::uint32_t limit = static_cast<std::uint32_t>(std::min(i, exact));
+    bool attached = false;
+    std::uint32_t root = self;
     index.for_each_range_near(i, [&](std::uint32_t b, std::uint32_t e) {
-      for (std::uint32_t k = b; k < e; ++k) {
+      for (std::uint32_t k = b; k < e && !(attached && i >= exact); ++k) {
         const std::uint32_t j = index.id(k);
-        if (j >= i) break;  // increasing index within a cell: only earlier poses
-        if ((positions[j] - positions[i]).squaredNorm() > link_t2) continue;
-        if (!metric.close(keys[i], keys[j], cos_link)) continue;
-        sets.unite(static_cast<std::uint32_t>(i), j);
+        if (j >= limit) break;  // increasing index within a cell
+        if (sets.find(j) == root) continue;
+        if (!linked(i, j)) continue;
+        sets.unite(self, j);
+        root = sets.find(self);
+        attached = true;
       }
     });
   }
@@ -196,6 +223,7 @@ void validate(const AnalysisParams& p) {
   if (!(p.link_radius > 0.0) || !std::isfinite(p.link_radius)) fail("link_radius must be > 0");
   if (!(p.min_cluster_weight >= 0.0 && p.min_cluster_weight < 1.0))
     fail("min_cluster_weight must be in [0, 1)");
+  if (p.max_linked_particles < 1) fail("max_linked_particles must be >= 1");
   if (!(p.negligible_weight >= 0.0 && p.negligible_weight <= 0.01))
     fail("negligible_weight must be in [0, 0.01]");
   if (!(p.symmetry_axis_tolerance > 0.0 && p.symmetry_axis_tolerance <= 0.5 * kPi))
@@ -256,17 +284,19 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
   const Quat reference = particles[by_weight.front()].pose.rotation;
   std::vector<Pose> folded(carriers.size());
   std::vector<int> element(carriers.size());
+  std::vector<std::uint64_t> group(carriers.size());  // (ball of V_N, fold element)
   for (std::size_t k = 0; k < carriers.size(); ++k) {
-    const Pose& p = particles[carriers[k]].pose;
-    const Folded f = fold_to(reference, p.rotation, symmetry);
-    folded[k] = Pose(f.rotation, p.translation);
+    const Particle& p = particles[carriers[k]];
+    const Folded f = fold_to(reference, p.pose.rotation, symmetry);
+    folded[k] = Pose(f.rotation, p.pose.translation);
     element[k] = f.element;
+    group[k] = (static_cast<std::uint64_t>(p.ball) << 16) | static_cast<std::uint64_t>(f.element);
   }
 
   // 2. Neighbourhood graph on the folded poses: its components are the modes modulo symmetry.
   const std::vector<std::uint32_t> component =
-      connected_components(folded, metric, params.link_radius * final_radius.translation,
-                           params.link_radius * final_radius.rotation);
+      connected_components(folded, group, metric, params.link_radius * final_radius.translation,
+                           params.link_radius * final_radius.rotation, params.max_linked_particles);
 
   // 3. Clusters = (mode, symmetry element) groups: the twins of a mode are the particles it
   // received from the other elements' sectors.

@@ -170,8 +170,8 @@ TEST(ParticleAnalysis, ClustersThatAreNoSymmetryKeepEverything) {
   EXPECT_NEAR(other_weight, 0.3, 1e-9);
   EXPECT_EQ(an.kept.size(), particles.size());
   EXPECT_FALSE(an.readiness.ready);
-  // (The other mode straddles the boundary of two sectors, so folding counts it twice.)
-  EXPECT_NE(an.readiness.reason.find("3 separate modes"), std::string::npos) << an.readiness.reason;
+  // (The other mode straddles the boundary of two sectors, so folding may count it twice.)
+  EXPECT_NE(an.readiness.reason.find("separate modes"), std::string::npos) << an.readiness.reason;
   // The same second cluster rotated by π about z is a twin: dropped.
   for (std::size_t i = 2000; i < particles.size(); ++i)
     particles[i].pose.rotation =

@@ -73,6 +73,11 @@ struct AnalysisParams {
   /// The lightest particles holding together at most this fraction of the weight are left out
   /// (cluster -1): the final cover's tail. Range [0, 0.01]; default 1e-6.
   double negligible_weight = 1e-6;
+  /// The heaviest this many particles are linked exhaustively; each lighter one joins the mode
+  /// of the first of them within the link distance (or stays alone). Bounds the graph's cost
+  /// (single linkage over n particles is O(n²) when the set is dense: a 20 000-particle set
+  /// took 3 s). Range >= 1; default 3000.
+  std::size_t max_linked_particles = 3000;
   /// An orientation principal axis within this angle (rad) of the continuous symmetry axis is
   /// discarded. Range (0, π/2]; default 20°.
   double symmetry_axis_tolerance = 20.0 * kPi / 180.0;
