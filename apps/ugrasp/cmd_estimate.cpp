@@ -175,9 +175,9 @@ CommandRegistration reg(
       app.add_option("--keep-fraction", args->keep_fraction,
                      "Fraction of best-explained points that count, (0, 1] (0.8)");
       app.add_option("--max-particles", args->max_particles,
-                     "Cap on the particles of one iteration (default in docs/estimate.md)");
+                     "Cap on the particles of one iteration (3000)");
       app.add_option("--max-final-particles", args->max_final_particles,
-                     "Cap on the returned particle set");
+                     "Cap on the returned particle set (20000)");
       app.add_flag("--no-fold", args->no_fold,
                    "Sample rotations about a continuous symmetry axis too (slower)");
       app.add_option("--seed", args->seed, "Random seed (1)");

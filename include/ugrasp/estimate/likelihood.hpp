@@ -23,6 +23,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -131,44 +132,40 @@ class PointCloudLikelihood {
   /// e_i for every point (untrimmed), in cloud order: the terms of Eq. (6).
   void point_potentials(const Pose& pose, std::vector<double>& out) const {
     out.resize(points_.size());
-    const Mat3 rt = pose.matrix().transpose();
-    const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
-    Mat3 info_obj =
-        Mat3::Zero();  // Rᵀ C⁻¹ R, so that rᵀC⁻¹r is evaluated on the object-frame residual
-    if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
-    for (std::size_t i = 0; i < points_.size(); ++i) {
-      const Vec3 q = rt * (points_[i] - pose.translation);
-      const SurfacePoint x0 = shape_.closest_visible(q, view_obj);
-      if (!x0.found) {
-        out[i] = unexplained_potential_;
-        continue;
-      }
-      const Vec3 r = q - x0.point;  // object frame; ‖R r‖ = ‖r‖
-      switch (mode_) {
-        case Mode::kIsotropic:
-          out[i] = r.squaredNorm() * inv_sigma2_;
-          break;
-        case Mode::kRay: {
-          const double along = r.dot(rt * rays_[i]);
-          out[i] = (r.squaredNorm() - ray_shrink_ * along * along) * inv_sigma2_;
-          break;
-        }
-        case Mode::kFull:
-          out[i] = r.dot(info_obj * r);
-          break;
-      }
-    }
+    for_each_term(pose, [&out](std::size_t i, double e) { out[i] = e; });
   }
 
-  /// The trimmed data potential of Eq. (6): the sum of the kept_count() smallest e_i.
+  /// The trimmed data potential of Eq. (6): the sum of the kept_count() smallest e_i. When at
+  /// most 8 points are trimmed (clouds of up to 40 points at 0.8) the trimmed ones are held
+  /// back in a small array while the others are summed, no sort and no buffer; otherwise
+  /// std::nth_element on a thread-local buffer.
   double potential(const Pose& pose) const {
+    const std::size_t dropped = points_.size() - kept_;
+    double sum = 0.0;
+    if (dropped == 0) {
+      for_each_term(pose, [&sum](std::size_t, double e) { sum += e; });
+      return sum;
+    }
+    if (dropped <= kHeldBack) {
+      std::array<double, kHeldBack> held{};
+      std::size_t n_held = 0;
+      for_each_term(pose, [&](std::size_t, double e) {
+        if (n_held < dropped) {
+          held[n_held++] = e;
+          return;
+        }
+        std::size_t smallest = 0;  // the smallest held term: the one a larger e displaces
+        for (std::size_t j = 1; j < dropped; ++j)
+          if (held[j] < held[smallest]) smallest = j;
+        if (e > held[smallest]) std::swap(e, held[smallest]);
+        sum += e;
+      });
+      return sum;
+    }
     thread_local std::vector<double> scratch;
     point_potentials(pose, scratch);
-    if (kept_ < scratch.size()) {
-      std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(kept_ - 1),
-                       scratch.end());
-    }
-    double sum = 0.0;
+    std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(kept_ - 1),
+                     scratch.end());
     for (std::size_t i = 0; i < kept_; ++i) sum += scratch[i];
     return sum;
   }
@@ -180,6 +177,38 @@ class PointCloudLikelihood {
 
  private:
   enum class Mode { kIsotropic, kRay, kFull };
+  static constexpr std::size_t kHeldBack = 8;
+
+  // Calls f(i, e_i) for every point in cloud order.
+  template <class F>
+  void for_each_term(const Pose& pose, F&& f) const {
+    const Mat3 rt = pose.matrix().transpose();
+    const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
+    Mat3 info_obj = Mat3::Zero();  // Rᵀ C⁻¹ R: rᵀC⁻¹r on the object-frame residual
+    if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const Vec3 q = rt * (points_[i] - pose.translation);
+      const SurfacePoint x0 = shape_.closest_visible(q, view_obj);
+      if (!x0.found) {
+        f(i, unexplained_potential_);
+        continue;
+      }
+      const Vec3 r = q - x0.point;  // object frame; ‖R r‖ = ‖r‖
+      switch (mode_) {
+        case Mode::kIsotropic:
+          f(i, r.squaredNorm() * inv_sigma2_);
+          break;
+        case Mode::kRay: {
+          const double along = r.dot(rt * rays_[i]);
+          f(i, (r.squaredNorm() - ray_shrink_ * along * along) * inv_sigma2_);
+          break;
+        }
+        case Mode::kFull:
+          f(i, r.dot(info_obj * r));
+          break;
+      }
+    }
+  }
 
   const S& shape_;
   std::vector<Vec3> points_;
