@@ -1,12 +1,15 @@
 // What the particle set says about the pose (paper §3.3): clusters, symmetry pruning, mean and
 // covariance, principal axes of the spread, and the readiness-to-grasp decision.
 //
+//  0. Only the heaviest particles holding all but `negligible_weight` of the weight take part.
 //  1. Fold: every particle is replaced by its symmetric equivalent (pose·S, S in the shape's
 //     group, twist about a continuous axis) closest to the heaviest particle, and the element S
 //     is recorded. Twins then coincide.
 //  2. Modes: a neighbourhood graph links two folded particles within `link_radius` times the
 //     final δ-ball radius in both translation and rotation (the Scaling Series metric,
-//     pose_ball.hpp); its connected components are the modes of the set modulo symmetry.
+//     pose_ball.hpp); its connected components are the modes of the set modulo symmetry. The
+//     `max_linked_particles` heaviest are linked exhaustively, each lighter one to the first of
+//     them within reach (its own ball of V_N first).
 //  3. Clusters = (mode, element) groups, weights summed: a mode's groups are symmetric twins
 //     (their count is at most the group order and their relative transforms are group elements
 //     by construction; the residual between their means is reported). When the set has a
@@ -18,7 +21,7 @@
 //     Why fold before linking, not link then compare cluster means: the final set samples broad
 //     posteriors sparsely, so a single mode breaks into many fragments whose means match no
 //     symmetry element within any useful tolerance (docs/estimate.md).
-//  3. Statistics of the kept particles (weights renormalised): the weighted quaternion mean of
+//  4. Statistics of the kept particles (weights renormalised): the weighted quaternion mean of
 //     Markley et al. 2007 (eigenvector of Σ wᵢ qᵢqᵢᵀ with the largest eigenvalue; reference
 //     §3.1), orientation deviations in the log map at the mean (reference §3.2), position mean
 //     and covariance, and a 6×6 covariance in (x, y, z, rx, ry, rz) order: the rotation part is
@@ -26,11 +29,11 @@
 //     PoseWithCovariance's fixed-axis convention. About a continuous symmetry axis k the twist
 //     of each particle is unobservable and arbitrary; it is removed first (each rotation is
 //     replaced by its equivalent closest to the mean), so the covariance is 0 along R̄k.
-//  4. PCA of the position and orientation covariances (standard deviations, decreasing, with
+//  5. PCA of the position and orientation covariances (standard deviations, decreasing, with
 //     their world-frame axes); an orientation axis within `symmetry_axis_tolerance` of the
 //     continuous symmetry axis is discarded (paper §3.3, Fig. 4), all three for an isotropic
 //     shape.
-//  5. Readiness (DESIGN "Readiness", §3.3): position std along its main axis <= 1 cm and the
+//  6. Readiness (DESIGN "Readiness", §3.3): position std along its main axis <= 1 cm and the
 //     orientation std along the second remaining axis < 5° (the first may be large).
 //
 // Thread-safety: pure functions of their arguments.
