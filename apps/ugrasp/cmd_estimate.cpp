@@ -2,7 +2,8 @@
 // (paper §3; include/ugrasp/estimate/estimate.hpp, docs/estimate.md).
 //
 //   ugrasp estimate --shape SPEC --cloud FILE --viewpoint X,Y,Z [--sigma S] [--iterations N]
-//                   [--per-neighborhood M] [--keep-fraction F] [--seed K] [--threads T]
+//                   [--per-neighborhood M] [--keep-fraction F] [--max-particles P]
+//                   [--max-final-particles P] [--hold-zoom-ess F] [--seed K] [--threads T]
 //                   [-o particles.json] [--ply FILE]
 //
 // Writes particles.json (ugrasp.particles/1) to -o FILE or stdout, and with --ply the particles
@@ -11,8 +12,8 @@
 // or the file and field, and no output file is written.
 #include <unistd.h>
 
-#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -35,29 +36,9 @@ struct EstimateArgs {
   std::string shape, cloud, viewpoint;
   std::string sigma = "0.005", iterations = "35", per_neighborhood = "15", keep_fraction = "0.8";
   std::string seed = "1", threads = "0", max_particles, max_final_particles, ray_stretch = "1";
-  std::string output, ply;
+  std::string output, ply, hold_zoom;
   bool no_fold = false;
 };
-
-double parse_number(const std::string& text, const std::string& option) {
-  return io::parse_numbers(text, 1, option)[0];
-}
-
-std::uint64_t parse_count(const std::string& text, const std::string& option) {
-  std::uint64_t v = 0;
-  const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size())
-    throw InputError(option, "'" + text + "' is not a non-negative integer");
-  return v;
-}
-
-std::uint64_t parse_positive_count(const std::string& text, const std::string& option,
-                                   std::uint64_t max) {
-  const std::uint64_t v = parse_count(text, option);
-  if (v == 0) throw InputError(option, "must be a positive count (got 0)");
-  if (v > max) throw InputError(option, "must be at most " + std::to_string(max));
-  return v;
-}
 
 // A one-line bar on stderr, only when stderr is a terminal (DESIGN "Command line").
 class ProgressBar {
@@ -80,27 +61,30 @@ int run_estimate(const EstimateArgs& a) {
   const double t_start = estimate::monotonic_seconds();
   // 1. Options, before any file is read.
   estimate::EstimateOptions opt;
-  opt.likelihood.noise.sigma = parse_number(a.sigma, "--sigma");
+  opt.likelihood.noise.sigma = io::parse_number(a.sigma, "--sigma");
   if (!(opt.likelihood.noise.sigma > 0.0))
     throw InputError("--sigma", "must be a positive number of metres (got " + a.sigma + ")");
-  opt.likelihood.noise.ray_stretch = parse_number(a.ray_stretch, "--ray-stretch");
+  opt.likelihood.noise.ray_stretch = io::parse_number(a.ray_stretch, "--ray-stretch");
   if (!(opt.likelihood.noise.ray_stretch >= 1.0))
     throw InputError("--ray-stretch", "must be >= 1 (got " + a.ray_stretch + ")");
-  opt.likelihood.keep_fraction = parse_number(a.keep_fraction, "--keep-fraction");
+  opt.likelihood.keep_fraction = io::parse_number(a.keep_fraction, "--keep-fraction");
   if (!(opt.likelihood.keep_fraction > 0.0 && opt.likelihood.keep_fraction <= 1.0))
     throw InputError("--keep-fraction", "must be in (0, 1] (got " + a.keep_fraction + ")");
-  opt.series.iterations =
-      static_cast<int>(parse_positive_count(a.iterations, "--iterations", 1000));
+  opt.series.iterations = static_cast<int>(io::parse_count(a.iterations, 1, 1000, "--iterations"));
   opt.series.per_neighborhood =
-      static_cast<int>(parse_positive_count(a.per_neighborhood, "--per-neighborhood", 10000));
-  opt.series.seed = parse_count(a.seed, "--seed");
-  opt.series.threads = static_cast<unsigned>(parse_count(a.threads, "--threads"));
-  if (opt.series.threads > 1024) throw InputError("--threads", "must be at most 1024");
+      static_cast<int>(io::parse_count(a.per_neighborhood, 1, 10000, "--per-neighborhood"));
+  opt.series.seed = io::parse_count(a.seed, 0, UINT64_MAX, "--seed");
+  opt.series.threads = static_cast<unsigned>(io::parse_count(a.threads, 0, 1024, "--threads"));
   if (!a.max_particles.empty())
-    opt.series.max_particles = parse_positive_count(a.max_particles, "--max-particles", 100000000);
+    opt.series.max_particles = io::parse_count(a.max_particles, 1, 100000000, "--max-particles");
   if (!a.max_final_particles.empty())
     opt.series.max_final_particles =
-        parse_positive_count(a.max_final_particles, "--max-final-particles", 100000000);
+        io::parse_count(a.max_final_particles, 1, 100000000, "--max-final-particles");
+  if (!a.hold_zoom.empty()) {
+    opt.series.hold_zoom_ess_fraction = io::parse_number(a.hold_zoom, "--hold-zoom-ess");
+    if (!(opt.series.hold_zoom_ess_fraction >= 0.0 && opt.series.hold_zoom_ess_fraction <= 1.0))
+      throw InputError("--hold-zoom-ess", "must be in [0, 1] (got " + a.hold_zoom + ")");
+  }
   opt.series.fold_continuous_symmetry = !a.no_fold;
   if (!a.output.empty() && a.output == a.ply)
     throw InputError("--ply", "must differ from the -o file");
@@ -157,10 +141,7 @@ CommandRegistration reg(
     "Pose distribution of a known object from a sparse cloud (Scaling Series particle filter)",
     [](CLI::App& app) -> RunFn {
       auto args = std::make_shared<EstimateArgs>();
-      app.add_option("--shape", args->shape,
-                     "SPEC: box:SX,SY,SZ | cylinder:R,H | sphere:R | mesh:PATH[,SCALE] | "
-                     "object .yaml")
-          ->required();
+      app.add_option("--shape", args->shape, io::kShapeSpecSyntax)->required();
       app.add_option("--cloud", args->cloud, "Point cloud (.ply, .pcd, .xyz), metres, world frame")
           ->required();
       app.add_option("--viewpoint", args->viewpoint,
@@ -178,6 +159,9 @@ CommandRegistration reg(
                      "Cap on the particles of one iteration (3000)");
       app.add_option("--max-final-particles", args->max_final_particles,
                      "Cap on the returned particle set (20000)");
+      app.add_option("--hold-zoom-ess", args->hold_zoom,
+                     "Hold the zoom after a capped iteration whose ESS is at least this "
+                     "fraction of its particles, [0, 1]; 1 = the paper's schedule (1)");
       app.add_flag("--no-fold", args->no_fold,
                    "Sample rotations about a continuous symmetry axis too (slower)");
       app.add_option("--seed", args->seed, "Random seed (1)");

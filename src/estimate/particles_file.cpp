@@ -86,6 +86,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                                 {"rotation", sp.final_rotation_radius}};
   par["zoom"] = sp.zoom;
   par["max_redraws"] = sp.max_redraws;
+  par["hold_zoom_ess_fraction"] = sp.hold_zoom_ess_fraction;
   par["max_particles"] = sp.max_particles;
   par["max_final_particles"] = sp.max_final_particles;
   par["fold_continuous_symmetry"] = sp.fold_continuous_symmetry;
@@ -165,6 +166,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                      {"survivors", t.survivors},
                      {"effective_sample_size", t.effective_sample_size},
                      {"capped", t.capped},
+                     {"held", t.held},
                      {"seconds", t.seconds}});
   }
   j["timing"] = {{"estimate_seconds", sr.seconds},
@@ -176,6 +178,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   j["rotation_fold"] = fold_name(sr.fold);
   j["support_balls"] = sr.support_centres.size();
   j["cap_hit"] = sr.cap_hit;
+  j["zoom_holds"] = sr.zoom_holds;
   // One line per particle and per iteration, the rest indented: readable, and a few MB at most.
   std::string out = "{\n";
   bool first = true;

@@ -345,6 +345,8 @@ void validate(const ScalingSeriesParams& p) {
     fail("final_rotation_radius must be positive");
   if (!(p.zoom > 0.0 && p.zoom < 1.0)) fail("zoom must be in (0, 1)");
   if (p.max_redraws < 0) fail("max_redraws must be >= 0");
+  if (!(p.hold_zoom_ess_fraction >= 0.0 && p.hold_zoom_ess_fraction <= 1.0))
+    fail("hold_zoom_ess_fraction must be in [0, 1]");
   if (p.max_particles < 1) fail("max_particles must be >= 1");
   if (p.max_final_particles < 1) fail("max_final_particles must be >= 1");
   if (p.initial_centre && (!p.initial_centre->translation.allFinite() ||
@@ -370,7 +372,8 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
   std::vector<Pose> centres{Pose(metric.canonical(centre.rotation), centre.translation)};
   std::vector<double> potentials, weights;
   CoverOutcome cover;
-  double acceptance = 1.0;  // kept / draws of the previous cover
+  double acceptance = 1.0;        // kept / draws of the previous cover
+  BallRadius scheduled = radius;  // δ̂_n = δ_0·zoomⁿ, which sets τ_n
 
   for (int n = 1; n <= last; ++n) {
     const auto t0 = Clock::now();
@@ -379,9 +382,9 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     tr.iteration = n;
     tr.cover_radius = radius;
     tr.centres = centres.size();
-    // δ_n = zoom·δ_{n−1}; τ_n = max(1, (δ_t,n/δ*_t)²); the final step is at τ = 1 on V_N.
-    const BallRadius next = final_step ? radius : scaled(radius, params.zoom);
-    const double ratio = next.translation / params.final_translation_radius;
+    // τ_n = max(1, (δ̂_t,n/δ*_t)²); the final step is at τ = 1 on V_N.
+    if (!final_step) scheduled = scaled(scheduled, params.zoom);
+    const double ratio = scheduled.translation / params.final_translation_radius;
     tr.temperature = final_step ? 1.0 : std::max(1.0, ratio * ratio);
 
     CoverRequest request;
@@ -405,6 +408,12 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     evaluate(particles, potential, params.threads, potentials);
     result.potential_evaluations += particles.size();
     tr.effective_sample_size = annealed_weights(potentials, tr.temperature, weights);
+    // δ_n = zoom·δ_{n−1}, or δ_{n−1} when this capped cover's weights are still flat.
+    tr.held = !final_step && tr.capped && params.hold_zoom_ess_fraction < 1.0 &&
+              tr.effective_sample_size >=
+                  params.hold_zoom_ess_fraction * static_cast<double>(particles.size());
+    result.zoom_holds += tr.held ? 1 : 0;
+    const BallRadius next = final_step || tr.held ? radius : scaled(radius, params.zoom);
 
     if (!final_step) {
       const std::size_t draws = particles.size();

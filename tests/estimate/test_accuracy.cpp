@@ -52,9 +52,12 @@ struct ObjectResult {
   }
 };
 
-const ObjectResult& run_object(const std::string& name) {
-  static std::map<std::string, ObjectResult> cache;
-  auto it = cache.find(name);
+// `hold_zoom` is ScalingSeriesParams::hold_zoom_ess_fraction (1, the default: the paper's
+// schedule).
+const ObjectResult& run_object(const std::string& name, double hold_zoom = 1.0) {
+  static std::map<std::pair<std::string, double>, ObjectResult> cache;
+  const auto key = std::make_pair(name, hold_zoom);
+  auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   ObjectResult result;
   const AnyShape shape = testing::load_object(name);
@@ -71,6 +74,7 @@ const ObjectResult& run_object(const std::string& name) {
           const auto cloud = synth::make_synthetic_cloud(s, truth, kEye, o);
           EstimateOptions opt;
           opt.series.seed = 77 + static_cast<std::uint64_t>(t);
+          opt.series.hold_zoom_ess_fraction = hold_zoom;
           const PoseEstimate est = estimate_pose(s, cloud.points, kEye, opt);
           Trial tr;
           tr.nearest_rotation = kPi;
@@ -88,9 +92,10 @@ const ObjectResult& run_object(const std::string& name) {
         }
       },
       shape);
-  std::printf("%-10s support %.0f %%, best-particle median error %.1f mm\n", name.c_str(),
-              100.0 * result.support_rate(), 1e3 * result.median_best_error());
-  return cache.emplace(name, std::move(result)).first->second;
+  std::printf("%-10s hold %.1f: support %.0f %%, best-particle median error %.1f mm\n",
+              name.c_str(), hold_zoom, 100.0 * result.support_rate(),
+              1e3 * result.median_best_error());
+  return cache.emplace(key, std::move(result)).first->second;
 }
 
 TEST(Accuracy, Ball) {
@@ -125,6 +130,16 @@ TEST(Accuracy, Horse) {
   std::printf(
       "horse: nearest rotation among particles within 1 cm: median %.1f deg, max %.1f deg\n",
       nearest[nearest.size() / 2], nearest.back());
+}
+
+// The held zoom (ScalingSeriesParams::hold_zoom_ess_fraction = 0.3) exists for posteriors like
+// the horse's: on the same clouds and seeds it must widen the support markedly (docs/estimate.md:
+// 40 % -> 80 % here, 60 % -> 88 % on 40 validation poses) without losing accuracy.
+TEST(Accuracy, HorseWithHeldZoom) {
+  const ObjectResult& fixed = run_object("horse");
+  const ObjectResult& held = run_object("horse", 0.3);
+  EXPECT_GE(held.support_rate(), fixed.support_rate() + 0.2);
+  EXPECT_LE(held.median_best_error(), 0.01);
 }
 
 TEST(Calibration, TruePositionsInsideTheEllipsoids) {

@@ -219,6 +219,47 @@ TEST(ScalingSeries, CapIsReportedAndRespected) {
   EXPECT_FALSE(scaling_series(lik, p).cap_hit);
 }
 
+// The held zoom: after a capped iteration whose weights are still flat (ESS ≥ 0.3 of the
+// particles) the radius stays, otherwise it shrinks by the zoom; τ follows the paper's schedule
+// either way. A fraction of 1 (the default) gives the paper's radii exactly.
+TEST(ScalingSeries, ZoomIsHeldOnlyAfterCappedFlatIterations) {
+  const Box box(0.055, 0.035, 0.085);
+  Rng rng(12);
+  const Pose truth = testing::random_pose_in_front(rng);
+  const PointCloudLikelihood lik(box, box_cloud(box, truth, 5, 0.005), kEye);
+  ScalingSeriesParams p = small_params();
+  p.max_particles = 300;
+  p.max_final_particles = 500;
+  p.hold_zoom_ess_fraction = 0.3;
+  const ScalingSeriesResult r = scaling_series(lik, p);
+  int holds = 0;
+  for (std::size_t n = 0; n + 1 < r.trace.size(); ++n) {
+    const IterationTrace& t = r.trace[n];
+    const double dn = p.initial_translation_radius * std::pow(p.zoom, t.iteration);
+    EXPECT_NEAR(t.temperature, std::max(1.0, std::pow(dn / p.final_translation_radius, 2)),
+                1e-9 * t.temperature);
+    const bool flat =
+        t.effective_sample_size >= p.hold_zoom_ess_fraction * static_cast<double>(t.particles);
+    EXPECT_EQ(t.held, t.capped && flat) << "iteration " << t.iteration;
+    const double expected =
+        t.held ? t.cover_radius.translation : t.cover_radius.translation * p.zoom;
+    EXPECT_NEAR(t.radius.translation, expected, 1e-12) << "iteration " << t.iteration;
+    EXPECT_NEAR(r.trace[n + 1].cover_radius.translation, t.radius.translation, 1e-15);
+    holds += t.held ? 1 : 0;
+  }
+  EXPECT_GT(holds, 0);  // 5 noisy points on a box: flat weights under a cap of 300
+  EXPECT_EQ(holds, r.zoom_holds);
+  EXPECT_NEAR(r.final_radius.translation,
+              p.initial_translation_radius * std::pow(p.zoom, 35 - holds), 1e-12);
+
+  p.hold_zoom_ess_fraction = ScalingSeriesParams{}.hold_zoom_ess_fraction;  // 1: the paper's
+  EXPECT_EQ(p.hold_zoom_ess_fraction, 1.0);
+  const ScalingSeriesResult fixed = scaling_series(lik, p);
+  EXPECT_EQ(fixed.zoom_holds, 0);
+  EXPECT_NEAR(fixed.final_radius.translation, p.initial_translation_radius * std::pow(p.zoom, 35),
+              1e-12);
+}
+
 // Noise-free points of a sphere: the best particle is within 2 mm of the centre. With the
 // rotation folded away the final set has 15 draws per 3.04 mm ball, about 1.2 mm apart.
 TEST(ScalingSeries, FindsASphereFromNoiseFreePoints) {
@@ -249,6 +290,10 @@ TEST(ScalingSeries, RejectsInvalidParameters) {
   EXPECT_THROW(validate(bad([](auto& p) { p.iterations = 0; })), std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.per_neighborhood = 0; })), std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.zoom = 1.0; })), std::invalid_argument);
+  EXPECT_THROW(validate(bad([](auto& p) { p.hold_zoom_ess_fraction = -0.1; })),
+               std::invalid_argument);
+  EXPECT_THROW(validate(bad([](auto& p) { p.hold_zoom_ess_fraction = 1.5; })),
+               std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.initial_rotation_radius = 4.0; })),
                std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.final_translation_radius = 0.0; })),

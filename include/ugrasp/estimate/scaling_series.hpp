@@ -2,8 +2,9 @@
 // Algorithm 2 in Appendix A; reference/algorithms.md §1).
 //
 //   δ_0 = radius of V_0;  for n = 1..N:
-//     δ_n = zoom·δ_{n−1};  τ_n = max(1, (δ_n / δ*)²)
-//     X̄_n = EvenDensityCover(V_{n−1}, M)        (M draws per δ_{n−1}-ball, rejected inside
+//     δ_n = zoom·δ_{n−1} (δ_{n−1} when a capped cover's weights are flat, below);  τ_n = max(1,
+//     (δ̂_n / δ*)²) with δ̂_n = δ_0·zoomⁿ, the paper's schedule X̄_n = EvenDensityCover(V_{n−1}, M) (M
+//     draws per δ_{n−1}-ball, rejected inside
 //                                                   the ball of an earlier centre)
 //     w_n ∝ p(D | X)^(1/τ_n)                      (log domain, normalised by the max)
 //     X̄_n = Prune(X̄_n, w_n)                       (systematic resampling, duplicates removed)
@@ -16,6 +17,14 @@
 // translational ratio δ_t,n/δ*_t (docs/estimate.md: with the paper's N = 35 and zoom the
 // rotational δ* = 0.1° is never approached — δ_r,35 ≈ 3.2° — so a rotational ratio would leave
 // τ_35 ≈ 10³ instead of ≈ 3).
+//
+// Held zoom (a deviation, docs/estimate.md): when a cover was thinned by the particle cap and its
+// annealed weights are still flat (effective sample size ≥ hold_zoom_ess_fraction × particles),
+// the likelihood at that temperature has not singled out any region, so shrinking the balls
+// would only spread the capped budget over a smaller union and leave most of the tempered
+// posterior uncovered. The radius is then kept for the next iteration while τ follows the
+// schedule; once the weights concentrate (ESS below the fraction) the zoom resumes. Off by
+// default (fraction 1): the run is then Algorithm 2 exactly.
 //
 // Determinism: every random draw comes from an Rng stream keyed by (iteration, centre index);
 // potentials are evaluated with ugrasp::parallel_for into per-particle slots and reduced
@@ -59,6 +68,14 @@ struct ScalingSeriesParams {
   /// Radius factor per iteration, in (0, 1); default 2^(−1/6) (reference/algorithms.md §1.1:
   /// 2^(−1/d), d = 6, halves the volume of a 6D ball each step).
   double zoom = 0.8908987181403393;
+  /// Hold the zoom after a capped cover whose annealed weights have an effective sample size
+  /// ≥ this fraction of its particles (see the header comment). Range [0, 1]; 1 never holds
+  /// (the paper's fixed schedule, the default), 0 holds after every capped cover. Opt-in for
+  /// broad posteriors under the cap: on validation poses disjoint from the tests'
+  /// (docs/estimate.md) the horse mesh's support is 60 % at 1, 78 % at 0.5, 88 % at 0.3 and
+  /// 0.2, 72 % at 0.1; the price is a coarser final set (δ_N not reached) wherever it triggers,
+  /// which is why it is not the default.
+  double hold_zoom_ess_fraction = 1.0;
   /// Redraws of a cover draw that fell inside an earlier ball. Default 0: plain rejection gives
   /// exactly M draws per unit δ-ball volume over the union (each point is sampled only by the
   /// first ball that contains it), so the final weights are unbiased importance weights;
@@ -111,6 +128,8 @@ struct IterationTrace {
   std::size_t survivors = 0;           // distinct particles after Prune (centres of V_n)
   double effective_sample_size = 0.0;  // 1 / Σ w²
   bool capped = false;
+  /// The zoom was held: this cover was capped and its weights flat, so radius == cover_radius.
+  bool held = false;
   double seconds = 0.0;
 };
 
@@ -119,7 +138,8 @@ struct ScalingSeriesResult {
   std::vector<Particle> particles;
   /// The particle of largest weight (smallest potential).
   Particle best;
-  /// Radius of the final cover's balls, δ_N: the resolution of the set.
+  /// Radius of the final cover's balls, δ_N (larger than δ_0·zoom^N when the zoom was held):
+  /// the resolution of the set.
   BallRadius final_radius;
   /// Centres of the balls of V_N (the survivors of the last Prune): the set's support.
   std::vector<Pose> support_centres;
@@ -127,6 +147,8 @@ struct ScalingSeriesResult {
   std::vector<IterationTrace> trace;
   /// Some cover exceeded max_particles and was thinned.
   bool cap_hit = false;
+  /// Iterations after which the zoom was held.
+  int zoom_holds = 0;
   std::size_t potential_evaluations = 0;
   double seconds = 0.0;
 };
