@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "ugrasp/core/error.hpp"
@@ -200,97 +201,70 @@ void append_pose(std::string& out, const Pose& v) {
 
 enum class Scalar { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kInt64, kUint64, kF32, kF64 };
 
-int scalar_size(Scalar t) {
+// Calls f(T{}) with the C++ type stored as t: the one switch over the scalar types.
+template <class F>
+decltype(auto) with_scalar_type(Scalar t, F&& f) {
   switch (t) {
     case Scalar::kInt8:
+      return f(std::int8_t{});
     case Scalar::kUint8:
-      return 1;
+      return f(std::uint8_t{});
     case Scalar::kInt16:
+      return f(std::int16_t{});
     case Scalar::kUint16:
-      return 2;
+      return f(std::uint16_t{});
     case Scalar::kInt32:
+      return f(std::int32_t{});
     case Scalar::kUint32:
-    case Scalar::kF32:
-      return 4;
+      return f(std::uint32_t{});
     case Scalar::kInt64:
+      return f(std::int64_t{});
     case Scalar::kUint64:
+      return f(std::uint64_t{});
+    case Scalar::kF32:
+      return f(float{});
     case Scalar::kF64:
-      return 8;
+      break;
   }
-  return 0;
+  return f(double{});
+}
+
+int scalar_size(Scalar t) {
+  return with_scalar_type(t, [](auto x) { return static_cast<int>(sizeof(x)); });
 }
 
 bool is_float(Scalar t) { return t == Scalar::kF32 || t == Scalar::kF64; }
 
 double load_scalar(const char* p, Scalar t) {
-  switch (t) {
-    case Scalar::kInt8:
-      return load_le<std::int8_t>(p);
-    case Scalar::kUint8:
-      return load_le<std::uint8_t>(p);
-    case Scalar::kInt16:
-      return load_le<std::int16_t>(p);
-    case Scalar::kUint16:
-      return load_le<std::uint16_t>(p);
-    case Scalar::kInt32:
-      return load_le<std::int32_t>(p);
-    case Scalar::kUint32:
-      return load_le<std::uint32_t>(p);
-    case Scalar::kInt64:
-      return static_cast<double>(load_le<std::int64_t>(p));
-    case Scalar::kUint64:
-      return static_cast<double>(load_le<std::uint64_t>(p));
-    case Scalar::kF32:
-      return load_le<float>(p);
-    case Scalar::kF64:
-      return load_le<double>(p);
-  }
-  return 0.0;
+  return with_scalar_type(t, [p](auto x) { return static_cast<double>(load_le<decltype(x)>(p)); });
 }
 
-// An integer list length stored with type t; negative lengths are reported by the caller.
+// An integer list length stored with type t; negative lengths are reported by the caller. The
+// header parser only admits integer types of up to 32 bits for list counts (-1 otherwise).
 std::int64_t load_count(const char* p, Scalar t) {
-  switch (t) {
-    case Scalar::kInt8:
-      return load_le<std::int8_t>(p);
-    case Scalar::kUint8:
-      return load_le<std::uint8_t>(p);
-    case Scalar::kInt16:
-      return load_le<std::int16_t>(p);
-    case Scalar::kUint16:
-      return load_le<std::uint16_t>(p);
-    case Scalar::kInt32:
-      return load_le<std::int32_t>(p);
-    case Scalar::kUint32:
-      return load_le<std::uint32_t>(p);
-    default:
-      return -1;  // the header parser only admits the integer types above for list counts
-  }
+  return with_scalar_type(t, [p](auto x) -> std::int64_t {
+    using T = decltype(x);
+    if constexpr (std::is_integral_v<T> && sizeof(T) <= 4)
+      return static_cast<std::int64_t>(load_le<T>(p));
+    else
+      return -1;
+  });
 }
 
-// Integer range check for text values of integer properties.
+// Integer range check for text values of integer properties (always true for float types).
+// The bounds are compared as doubles: hi + 1 is exact or rounds to 2^63 / 2^64, so `v < hi + 1`
+// admits exactly the representable integers.
 bool fits_integer(double v, Scalar t) {
   if (!std::isfinite(v) || v != std::floor(v)) return false;
-  switch (t) {
-    case Scalar::kInt8:
-      return v >= -128 && v <= 127;
-    case Scalar::kUint8:
-      return v >= 0 && v <= 255;
-    case Scalar::kInt16:
-      return v >= -32768 && v <= 32767;
-    case Scalar::kUint16:
-      return v >= 0 && v <= 65535;
-    case Scalar::kInt32:
-      return v >= -2147483648.0 && v <= 2147483647.0;
-    case Scalar::kUint32:
-      return v >= 0 && v <= 4294967295.0;
-    case Scalar::kInt64:
-      return v >= -9.2233720368547758e18 && v < 9.2233720368547758e18;
-    case Scalar::kUint64:
-      return v >= 0 && v < 1.8446744073709552e19;
-    default:
+  return with_scalar_type(t, [v](auto x) {
+    using T = decltype(x);
+    if constexpr (std::is_floating_point_v<T>) {
       return true;
-  }
+    } else {
+      return v >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
+             v < static_cast<double>(std::numeric_limits<T>::max()) + 1.0;
+    }
+  });
 }
 
 // Adds a decoded point, rejecting (or dropping) non-finite coordinates. `where()` names the
