@@ -165,8 +165,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
       list.mask.resize(stop - b);
       near_mask<kFold>(soa, b, stop, cx, cy, cz, c, near2, cos_near, list.mask.data());
       const std::uint32_t* mask = list.mask.data();
-      for (std::uint32_t k = b; k < stop; ++k) {
-        if (!mask[k - b]) continue;
+      const auto add = [&](std::uint32_t k) {
         const std::uint32_t j = sidx[k];
         list.x.push_back(positions[j].x());
         list.y.push_back(positions[j].y());
@@ -175,7 +174,17 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
         list.k1.push_back(keys[j].v[1]);
         list.k2.push_back(keys[j].v[2]);
         list.k3.push_back(keys[j].v[3]);
+      };
+      // Few entries pass the filter: skip blocks of 8 zero flags with one test.
+      std::uint32_t k = b;
+      for (; k + 8 <= stop; k += 8) {
+        const std::uint32_t* m8 = mask + (k - b);
+        if ((m8[0] | m8[1] | m8[2] | m8[3] | m8[4] | m8[5] | m8[6] | m8[7]) == 0) continue;
+        for (std::uint32_t u = 0; u < 8; ++u)
+          if (m8[u]) add(k + u);
       }
+      for (; k < stop; ++k)
+        if (mask[k - b]) add(k);
     });
     const std::size_t len = list.x.size();
 
