@@ -19,11 +19,18 @@ namespace {
 constexpr int kGridMaxTriangles = 1024;  // candidate grid only for meshes up to this size
 constexpr int kGridCellsPerTriangle = 128;
 constexpr int kGridMaxCells = 32768;
-constexpr int kGridMaxEntries = 24;
-constexpr double kGridMargin = 0.15;  // of the largest side: how far out the grid reaches
-constexpr int kSweep = 256;           // full SAH sweep up to this many triangles, bins above
-constexpr int kMedianDepth = 40;      // below this depth split at the median: depth stays bounded
-constexpr int kMaxStack = 256;        // >= 3 * (kMedianDepth + 31) + 1 pending children
+constexpr int kGridMaxEntries = 24;   // per list, every level
+constexpr double kGridMargin = 0.15;  // of the largest side: how far out the finest level reaches
+// The coarser levels: cubes about the box centre with these half sides (in radii of the mesh
+// about that centre), kGridOuterCells cells each. 1.5 and 3 radii cover the benchmark's spread
+// queries (a ball of 2 radii) and ~85 % of the pose estimator's queries; a third level at 6 radii
+// did not pay (its lists, cells ~1/3 of the object wide, rarely settle a query and only seed the
+// tree: docs/shapes.md).
+constexpr double kGridOuterReach[] = {1.5, 3.0};
+constexpr double kGridOuterCells = 32768;
+constexpr int kSweep = 256;       // full SAH sweep up to this many triangles, bins above
+constexpr int kMedianDepth = 40;  // below this depth split at the median: depth stays bounded
+constexpr int kMaxStack = 256;    // >= 3 * (kMedianDepth + 31) + 1 pending children
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 float round_down(double x) {
@@ -329,18 +336,18 @@ void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMes
                 const std::vector<Vec3>& normals, int leaf_size, bool grid) {
   BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, 4), {}, {}, {}, {}};
   builder.run();
-  cells_.clear();
+  grid_.clear();
   entries_.clear();
   if (grid) build_grid();
 }
 
 MeshHit Bvh::closest(const Vec3& q) const {
-  if (!cells_.empty()) return grid_query<false>(q, Vec3::Zero());
+  if (!grid_.empty()) return grid_query<false>(q, Vec3::Zero());
   return query<false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1, Vec3::Zero());
 }
 
 MeshHit Bvh::closest_visible(const Vec3& q, const Vec3& viewpoint) const {
-  if (!cells_.empty()) return grid_query<true>(q, viewpoint);
+  if (!grid_.empty()) return grid_query<true>(q, viewpoint);
   return query<true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1, Vec3::Zero());
 }
 
@@ -640,14 +647,13 @@ void Bvh::collect_within(const Vec3& c, double radius,
   }
 }
 
-// Cells of side h over the bounding box grown by kGridMargin of its largest side. A cell within
-// that margin of the surface lists the triangles within nearest + 2 hd + h of its centre c
-// (hd: half its diagonal), sorted by the lower bound d(c, t) - hd on their distance from any point
-// of the cell, at most kGridMaxEntries of them, with `reach` bounding the unlisted ones from
-// below. A list that could miss the closest triangle of some point of the cell (one cut short
-// before nearest + 2 hd) is not kept: such cells go to the tree.
+// The levels of the candidate grid. Level 0: cells of side h over the bounding box grown by
+// kGridMargin of its largest side (about kGridCellsPerTriangle cells per triangle), listed where
+// their centre lies within that margin of the surface. Levels 1, 2: cubes of kGridOuterCells
+// cells about the box centre, reaching kGridOuterReach radii, listed where no finer level lists
+// the whole cell.
 void Bvh::build_grid() {
-  cells_.clear();
+  grid_.clear();
   entries_.clear();
   int real = 0;
   for (const auto& t : tris_) real += t.ab2 > 0.0;
@@ -659,66 +665,149 @@ void Bvh::build_grid() {
     box.extend(t.a + t.ab);
     box.extend(t.a + t.ac);
   }
+  const Vec3 centre = box.center();
+  double radius = 0.0;  // of the triangles about the box centre
+  for (const auto& t : tris_) {
+    if (!(t.ab2 > 0.0)) continue;
+    for (const Vec3& p : {t.a, Vec3(t.a + t.ab), Vec3(t.a + t.ac)})
+      radius = std::max(radius, (p - centre).norm());
+  }
   const double margin = kGridMargin * box.sizes().maxCoeff();
-  box.min().array() -= margin;
-  box.max().array() += margin;
-  grid_h_ =
-      std::cbrt(box.sizes().prod() /
-                std::min<double>(static_cast<double>(kGridCellsPerTriangle) * real, kGridMaxCells));
+  Eigen::AlignedBox3d fine = box;
+  fine.min().array() -= margin;
+  fine.max().array() += margin;
+  build_grid_level(
+      fine, std::min<double>(static_cast<double>(kGridCellsPerTriangle) * real, kGridMaxCells),
+      kGridMaxEntries, margin, 1.0);
+  for (const double reach : kGridOuterReach) {
+    const Eigen::AlignedBox3d outer(centre - Vec3::Constant(reach * radius),
+                                    centre + Vec3::Constant(reach * radius));
+    build_grid_level(outer, kGridOuterCells, kGridMaxEntries,
+                     std::numeric_limits<double>::infinity(), 0.0);
+  }
+}
+
+const GridCell* Bvh::grid_cell(const GridLevel& level, const Vec3& q, Vec3* centre) const {
+  const Vec3 u = (q - level.origin) / level.h;
+  if (!(u.minCoeff() >= 0.0 && u.x() < level.n[0] && u.y() < level.n[1] && u.z() < level.n[2]))
+    return nullptr;
+  const int x = static_cast<int>(u.x()), y = static_cast<int>(u.y()), z = static_cast<int>(u.z());
+  const GridCell& cell =
+      level.cells[(static_cast<std::size_t>(z) * level.n[1] + y) * level.n[0] + x];
+  if (cell.count == 0) return nullptr;
+  *centre = level.origin + level.h * Vec3(x + 0.5, y + 0.5, z + 0.5);
+  return &cell;
+}
+
+std::size_t Bvh::memory_bytes() const {
+  std::size_t bytes = nodes_.size() * sizeof(BvhNode4) + packets_.size() * sizeof(TrianglePacket) +
+                      tris_.size() * sizeof(BvhTriangle) + entries_.size() * sizeof(GridEntry);
+  for (const GridLevel& level : grid_) bytes += level.cells.size() * sizeof(GridCell);
+  return bytes;
+}
+
+int Bvh::grid_level_of(const Vec3& q) const {
+  Vec3 c;
+  for (std::size_t k = 0; k < grid_.size(); ++k)
+    if (grid_cell(grid_[k], q, &c) != nullptr) return static_cast<int>(k);
+  return -1;
+}
+
+// One level over `box` with about `cells` cells. A cell whose centre c is within max_nearest of the
+// surface, and that no finer level lists entirely, lists the triangles within
+// nearest + 2 hd + extra h of c (hd: half its diagonal) sorted by d(c, t), at most max_entries of
+// them, with `reach` bounding d(c, t) from below for the unlisted ones. The closest triangle to
+// a point q of the cell is within nearest + 2 |q - c| <= nearest + 2 hd of c, so a complete list
+// up to there always settles a closest() query; a list cut short is still exact (the query checks
+// its answer against reach and otherwise resumes in the tree from it), just less often final.
+void Bvh::build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max_entries,
+                           double max_nearest, double extra) {
+  GridLevel level;
+  level.h = std::cbrt(box.sizes().prod() / cells);
   for (int a = 0; a < 3; ++a)
-    grid_n_[a] = std::max(1, static_cast<int>(std::ceil(box.sizes()[a] / grid_h_)));
-  grid_origin_ = box.min();
-  const double hd = 0.5 * std::sqrt(3.0) * grid_h_;
-  grid_unit_ = grid_h_ / 256.0;
-  cells_.assign(static_cast<std::size_t>(grid_n_[0]) * grid_n_[1] * grid_n_[2], GridCell{});
+    level.n[a] = std::max(1, static_cast<int>(std::ceil(box.sizes()[a] / level.h)));
+  level.origin = box.min();
+  level.unit = level.h / 256.0;
+  level.cells.assign(static_cast<std::size_t>(level.n[0]) * level.n[1] * level.n[2], GridCell{});
+  const double hd = 0.5 * std::sqrt(3.0) * level.h;
+  // Whether every point of the cube [lo, hi] lies in a listed cell of a finer level.
+  auto covered = [&](const Vec3& lo, const Vec3& hi) {
+    for (const GridLevel& finer : grid_) {
+      int from[3], to[3];
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) {
+        from[a] = static_cast<int>(std::floor((lo[a] - finer.origin[a]) / finer.h));
+        to[a] = static_cast<int>(std::floor((hi[a] - finer.origin[a]) / finer.h));
+        inside = inside && from[a] >= 0 && to[a] < finer.n[a];
+      }
+      if (!inside) continue;
+      bool all = true;
+      for (int z = from[2]; all && z <= to[2]; ++z)
+        for (int y = from[1]; all && y <= to[1]; ++y)
+          for (int x = from[0]; all && x <= to[0]; ++x)
+            all =
+                finer.cells[(static_cast<std::size_t>(z) * finer.n[1] + y) * finer.n[0] + x].count >
+                0;
+      if (all) return true;
+    }
+    return false;
+  };
   std::vector<std::pair<double, std::uint32_t>> near;
   const double inf = std::numeric_limits<double>::infinity();
-  for (int z = 0; z < grid_n_[2]; ++z)
-    for (int y = 0; y < grid_n_[1]; ++y)
-      for (int x = 0; x < grid_n_[0]; ++x) {
-        const Vec3 c = grid_origin_ + grid_h_ * Vec3(x + 0.5, y + 0.5, z + 0.5);
+  bool any = false;
+  for (int z = 0; z < level.n[2]; ++z)
+    for (int y = 0; y < level.n[1]; ++y)
+      for (int x = 0; x < level.n[0]; ++x) {
+        const Vec3 lo = level.origin + level.h * Vec3(x, y, z);
+        const Vec3 c = lo + Vec3::Constant(0.5 * level.h);
+        if (covered(lo, lo + Vec3::Constant(level.h))) continue;
         const MeshHit h = query<false>(c, Vec3::Zero(), inf, -1, Vec3::Zero());
         const double nearest = (h.surface.point - c).norm();
-        if (nearest > margin) continue;  // far from the surface: the tree answers
-        const double radius = nearest + 2.0 * hd + grid_h_;
+        if (nearest > max_nearest) continue;  // far from the surface: a coarser level answers
+        const double radius = nearest + 2.0 * hd + extra * level.h;
         collect_within(c, radius, near);
         std::sort(near.begin(), near.end());
         const int m = static_cast<int>(near.size());
-        const int keep = std::min(m, kGridMaxEntries);
-        if (keep < m && near[keep].first <= nearest + 2.0 * hd) continue;  // could miss one
-        GridCell& cell = cells_[(static_cast<std::size_t>(z) * grid_n_[1] + y) * grid_n_[0] + x];
+        const int keep = std::min(m, max_entries);
+        GridCell& cell =
+            level.cells[(static_cast<std::size_t>(z) * level.n[1] + y) * level.n[0] + x];
         cell.first = static_cast<std::uint32_t>(entries_.size());
         cell.count = static_cast<std::uint32_t>(keep);
         for (int k = 0; k < keep; ++k)
-          entries_.push_back(
-              {static_cast<std::uint16_t>(near[k].second),
-               static_cast<std::uint16_t>(
-                   std::min(65535.0, std::floor(std::max(0.0, near[k].first - hd) / grid_unit_)))});
-        cell.reach = round_down(keep < m ? near[keep].first - hd : radius - hd);
+          entries_.push_back({static_cast<std::uint16_t>(near[k].second),
+                              static_cast<std::uint16_t>(
+                                  std::min(65535.0, std::floor(near[k].first / level.unit)))});
+        cell.reach = round_down(keep < m ? near[keep].first : radius);
+        any = true;
       }
+  if (any) grid_.push_back(std::move(level));
 }
 
-// The grid first: scan the cell's candidates in order of their lower bound until the bound
-// reaches the best distance so far (exact: no later candidate can be nearer); if the list runs
-// out first, the answer is exact when it is within the cell's reach, and otherwise the tree
-// resumes from it.
+// The finest level with a list at q: scan its candidates in order of their lower bound
+// d(c, t) - |q - c| until that reaches the best distance so far (exact: no later candidate can be
+// nearer); if the list runs out first, the answer is exact when it is within reach - |q - c|, and
+// otherwise the tree resumes from it. No level: the tree.
 template <bool kVisible>
 MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
-  const Vec3 u = (q - grid_origin_) / grid_h_;
   const double inf = std::numeric_limits<double>::infinity();
-  if (!(u.minCoeff() >= 0.0 && u.x() < grid_n_[0] && u.y() < grid_n_[1] && u.z() < grid_n_[2]))
-    return query<kVisible>(q, viewpoint, inf, -1, Vec3::Zero());
-  const GridCell& cell =
-      cells_[(static_cast<std::size_t>(u.z()) * grid_n_[1] + static_cast<std::size_t>(u.y())) *
-                 grid_n_[0] +
-             static_cast<std::size_t>(u.x())];
+  const GridCell* cell = nullptr;
+  const GridLevel* level = nullptr;
+  Vec3 c;
+  for (const GridLevel& l : grid_)
+    if ((cell = grid_cell(l, q, &c)) != nullptr) {
+      level = &l;
+      break;
+    }
+  if (cell == nullptr) return query<kVisible>(q, viewpoint, inf, -1, Vec3::Zero());
+  const double dq = (q - c).norm();
+  const double unit = level->unit;
   double best2 = inf, best = inf;
   int best_tri = -1;
   Vec3 best_offset = Vec3::Zero();
   bool done = false;
-  for (std::uint32_t k = cell.first, e = cell.first + cell.count; k < e; ++k) {
+  for (std::uint32_t k = cell->first, e = cell->first + cell->count; k < e; ++k) {
     const GridEntry& entry = entries_[k];
-    if (entry.lower * grid_unit_ >= best) {  // lower * unit never exceeds the true bound
+    if (entry.lower * unit - dq >= best) {  // lower * unit never exceeds d(c, t)
       done = true;
       break;
     }
@@ -734,7 +823,7 @@ MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
     if (dd < best2)
       best2 = dd, best = std::sqrt(dd), best_tri = static_cast<int>(entry.tri), best_offset = off;
   }
-  if (!done && !(best <= cell.reach))
+  if (!done && !(best <= cell->reach - dq))
     return query<kVisible>(q, viewpoint, best2, best_tri, best_offset);
   MeshHit hit;
   hit.surface.found = false;

@@ -61,17 +61,26 @@ struct alignas(64) BvhNode4 {
   std::int32_t child[4];
 };
 
-/// The candidate grid (small meshes only): for a cell, the triangles sorted by a lower bound on
-/// their distance from any point of the cell, and `reach`, a lower bound on the distance of every
-/// triangle not listed.
+/// The candidate grid (small meshes only), in levels: for a cell, the triangles sorted by a lower
+/// bound on their distance from the cell's centre c, and `reach`, a lower bound on that distance
+/// for every triangle not listed. For a query q in the cell, d(q, t) >= d(c, t) - |q - c|.
 struct GridEntry {
   std::uint16_t tri;    // index into Bvh::tris_ (grids are built for small meshes only)
-  std::uint16_t lower;  // in units of Bvh::grid_unit_, rounded down
+  std::uint16_t lower;  // lower bound of d(c, t), in units of GridLevel::unit, rounded down
 };
 struct GridCell {
   std::uint32_t first = 0;
-  std::uint32_t count = 0;
+  std::uint32_t count = 0;  // 0: no list (the next level, or the tree, answers)
   float reach = 0.0f;
+};
+/// One level: cells of side h from origin, n per axis, x fastest, over a box; level 0 is the
+/// finest, around the surface, and each further one is coarser and reaches farther out.
+struct GridLevel {
+  Vec3 origin = Vec3::Zero();
+  double h = 0.0;
+  double unit = 0.0;  // of GridEntry::lower: h / 256
+  int n[3] = {0, 0, 0};
+  std::vector<GridCell> cells;
 };
 
 class Bvh {
@@ -88,8 +97,13 @@ class Bvh {
   MeshHit closest_visible(const Vec3& q, const Vec3& viewpoint) const;
 
   std::size_t node_count() const { return nodes_.size(); }
-  std::size_t grid_cells() const { return cells_.size(); }
+  /// The candidate grid's levels, finest first (empty: no grid), and its list entries.
+  const std::vector<GridLevel>& grid_levels() const { return grid_; }
   std::size_t grid_entries() const { return entries_.size(); }
+  /// The grid level whose list answers queries at q, or -1 (the tree answers).
+  int grid_level_of(const Vec3& q) const;
+  /// Bytes of the tree, the triangles and the grid.
+  std::size_t memory_bytes() const;
   int depth() const { return depth_; }
 
  private:
@@ -100,6 +114,10 @@ class Bvh {
   template <bool kVisible>
   MeshHit grid_query(const Vec3& q, const Vec3& viewpoint) const;
   void build_grid();
+  void build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max_entries,
+                        double max_nearest, double extra);
+  // The listed cell of `level` holding q (nullptr if none), and its centre.
+  const GridCell* grid_cell(const GridLevel& level, const Vec3& q, Vec3* centre) const;
   void collect_within(const Vec3& c, double radius,
                       std::vector<std::pair<double, std::uint32_t>>& out) const;
 
@@ -108,12 +126,7 @@ class Bvh {
   std::vector<BvhTriangle> tris_;  // 4 per packet, in packet order (unused lanes are zero)
   double extent_ = 0.0;            // largest |coordinate| of any box: scales the float tolerances
   int depth_ = 0;
-  // Candidate grid: cells of side grid_h_ from grid_origin_, grid_n_ per axis, x fastest.
-  Vec3 grid_origin_ = Vec3::Zero();
-  double grid_h_ = 0.0;
-  double grid_unit_ = 0.0;  // of GridEntry::lower: grid_h_ / 256
-  int grid_n_[3] = {0, 0, 0};
-  std::vector<GridCell> cells_;
+  std::vector<GridLevel> grid_;  // candidate grid levels, finest first
   std::vector<GridEntry> entries_;
 };
 

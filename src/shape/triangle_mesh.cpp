@@ -347,6 +347,9 @@ MeshHit TriangleMesh::closest_visible_hit(const Vec3& q, const Vec3& viewpoint) 
   return data_->bvh.closest_visible(q, viewpoint);
 }
 
+int TriangleMesh::candidate_grid_level(const Vec3& q) const { return data_->bvh.grid_level_of(q); }
+std::size_t TriangleMesh::index_bytes() const { return data_->bvh.memory_bytes(); }
+
 double TriangleMesh::area() const { return data_->area; }
 double TriangleMesh::bounding_radius() const { return data_->bounding_radius; }
 Eigen::AlignedBox3d TriangleMesh::bounding_box() const { return data_->box; }

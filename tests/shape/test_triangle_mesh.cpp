@@ -197,6 +197,64 @@ TEST(MeshQueries, CandidateGridAndTreeAgreeWithBruteForce) {
   }
 }
 
+TEST(MeshQueries, OuterGridLevelsAnswerFarQueriesExactly) {
+  // Beyond the finest grid level (the box grown by 15 % of its largest side) the coarser levels,
+  // out to 1.5 and 3 radii, answer: check that they do, and that their answers are the brute-force
+  // ones, for closest and closest-visible queries and viewpoints from near to far (and beyond the
+  // last level, from the tree).
+  for (const TriangleMesh& m :
+       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj"), blob(10, 9, 0.03, 0.25)}) {
+    SCOPED_TRACE(m.source());
+    Rng rng(21);
+    const Vec3 c = m.bounding_box().center();
+    double R = 0.0;  // radius about the box centre, as the grid measures it
+    for (const Vec3& v : m.vertices()) R = std::max(R, (v - c).norm());
+    Eigen::AlignedBox3d fine = m.bounding_box();
+    const double margin = 0.15 * fine.sizes().maxCoeff();
+    fine.min().array() -= margin;
+    fine.max().array() += margin;
+    int per_level[4] = {0, 0, 0, 0}, outside_fine = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 q = c + rng.unit_vector() * R * rng.uniform(0.8, 4.0);
+      const Vec3 eye = k % 3 == 0
+                           ? Vec3(q + rng.unit_vector() * R * rng.uniform(0.1, 2.0))
+                           : Vec3(c + rng.unit_vector() * R * std::exp(rng.uniform(0.2, 3.0)));
+      const int level = m.candidate_grid_level(q);
+      ASSERT_GE(level, -1);
+      ASSERT_LE(level, 2);
+      ++per_level[level + 1];
+      if (!fine.contains(q)) {
+        ++outside_fine;
+        EXPECT_NE(level, 0);
+      }
+      // Inside the 3-radius cube every cell is listed by some level.
+      if ((q - c).cwiseAbs().maxCoeff() < 2.99 * R) {
+        EXPECT_GE(level, 0) << k;
+      }
+      EXPECT_NEAR((m.closest(q).point - q).norm(), brute_force(m, q, nullptr).distance, 1e-9) << k;
+      const BruteResult vis = brute_force(m, q, &eye);
+      const SurfacePoint vp = m.closest_visible(q, eye);
+      ASSERT_EQ(vp.found, vis.triangle >= 0) << k;
+      if (vp.found) {
+        EXPECT_NEAR((vp.point - q).norm(), vis.distance, 1e-9) << k;
+      }
+    }
+    EXPECT_GT(outside_fine, 2000);
+    EXPECT_GT(per_level[2], 500);  // level 1
+    EXPECT_GT(per_level[3], 500);  // level 2
+    EXPECT_GT(per_level[0], 50);   // the tree, beyond 3 radii along an axis
+    // Far beyond every level, and without the grid, the tree answers.
+    EXPECT_EQ(m.candidate_grid_level(c + Vec3(10.0 * R, 0.0, 0.0)), -1);
+    MeshOptions tree_only;
+    tree_only.candidate_grid = false;
+    const TriangleMesh tree(m.vertices(), m.triangles(), "tree", tree_only);
+    EXPECT_EQ(tree.candidate_grid_level(c + Vec3(2.0 * R, 0.0, 0.0)), -1);
+    EXPECT_EQ(tree.candidate_grid_level(m.vertices()[0]), -1);
+    EXPECT_EQ(m.candidate_grid_level(m.vertices()[0]), 0);
+    EXPECT_GT(m.index_bytes(), tree.index_bytes() + 1000000);  // the grid's lists
+  }
+}
+
 TEST(MeshQueries, LeafSizesGiveTheSameAnswers) {
   Rng rng(4);
   std::vector<TriangleMesh> variants;

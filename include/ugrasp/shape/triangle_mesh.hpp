@@ -14,7 +14,7 @@
 // Queries: closest() and closest_visible() are exact (the closest point over all triangles, or
 // over the triangles facing the viewpoint) and sublinear: a 4-wide bounding-volume hierarchy of
 // boxes, branch and bound, nodes culled when their normals all face away from the viewpoint, and
-// for small meshes a grid of candidate lists near the surface (docs/shapes.md). Visibility is per
+// for small meshes a grid of candidate lists around it (docs/shapes.md). Visibility is per
 // triangle: triangle t is visible from v iff n_t . (v - a_t) > 0 with a_t its first vertex (DESIGN
 // "Visibility"; exact for convex meshes, the paper's approximation otherwise). The normal returned
 // with a point is the face normal of the triangle it lies on; on an edge or vertex shared by
@@ -55,10 +55,10 @@ struct MeshOptions {
   /// Largest number of triangles in a BVH leaf. Range [1, 4] (a leaf is one 4-lane packet); 4
   /// measured fastest (docs/shapes.md).
   int leaf_size = 4;
-  /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles around
-  /// the surface that answers most queries near it without the tree (about 2x fewer
-  /// instructions there; for the 152-triangle horse 40 ms to build and 0.85 MB; at most 32768
-  /// cells; docs/shapes.md "Candidate grid"). Exact either way.
+  /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles in three
+  /// levels (fine around the surface, coarser out to 1.5 and 3 radii) that answers most queries
+  /// there without the tree (2-3x fewer instructions; for the 152-triangle horse ~7 MB and
+  /// ~0.1 s to build; docs/shapes.md "Candidate grid"). Exact either way.
   bool candidate_grid = true;
 };
 
@@ -145,6 +145,13 @@ class TriangleMesh {
   /// The file (or name) it came from, and the scale applied to that file's coordinates.
   const std::string& source() const;
   double scale() const;
+
+  // --- diagnostics of the query index (docs/shapes.md "Candidate grid") ----------------------
+  /// The candidate-grid level whose cell list answers queries at q first (0: the finest, around
+  /// the surface; 1, 2: coarser ones reaching 1.5 and 3 radii out), or -1 when the tree does.
+  int candidate_grid_level(const Vec3& q) const;
+  /// Bytes held by the query index (tree, triangle copies, candidate grid).
+  std::size_t index_bytes() const;
 
  private:
   TriangleMesh(std::shared_ptr<const detail::MeshData> data, Symmetry symmetry)
