@@ -766,9 +766,11 @@ void Bvh::build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max
         if (nearest > max_nearest) continue;  // far from the surface: a coarser level answers
         const double radius = nearest + 2.0 * hd + extra * level.h;
         collect_within(c, radius, near);
-        std::sort(near.begin(), near.end());
         const int m = static_cast<int>(near.size());
         const int keep = std::min(m, max_entries);
+        if (keep < m)  // near[keep]: the nearest unlisted one
+          std::nth_element(near.begin(), near.begin() + keep, near.end());
+        std::sort(near.begin(), near.begin() + keep);
         GridCell& cell =
             level.cells[(static_cast<std::size_t>(z) * level.n[1] + y) * level.n[0] + x];
         cell.first = static_cast<std::uint32_t>(entries_.size());
