@@ -22,12 +22,13 @@ constexpr int kGridMaxCells = 32768;
 constexpr int kGridMaxEntries = 24;   // per list, every level
 constexpr double kGridMargin = 0.15;  // of the largest side: how far out the finest level reaches
 // The coarser levels: cubes about the box centre with these half sides (in radii of the mesh
-// about that centre), kGridOuterCells cells each. 1.5 and 3 radii cover the benchmark's spread
-// queries (a ball of 2 radii) and ~85 % of the pose estimator's queries; a third level at 6 radii
-// did not pay (its lists, cells ~1/3 of the object wide, rarely settle a query and only seed the
-// tree: docs/shapes.md).
+// about that centre), kGridOuterCellsPerTriangle cells per triangle each (at most kGridMaxCells:
+// a few triangles need few distinct lists, and a 12-triangle box then builds in ~5 ms, not 0.1
+// s). 1.5 and 3 radii cover the benchmark's spread queries (a ball of 2 radii) and ~85 % of the
+// pose estimator's queries; a third level at 6 radii did not pay (its lists, cells ~1/3 of the
+// object wide, rarely settle a query and only seed the tree: docs/shapes.md).
 constexpr double kGridOuterReach[] = {1.5, 3.0};
-constexpr double kGridOuterCells = 32768;
+constexpr double kGridOuterCellsPerTriangle = 256;  // up to kGridMaxCells
 constexpr int kSweep = 256;       // full SAH sweep up to this many triangles, bins above
 constexpr int kMedianDepth = 40;  // below this depth split at the median: depth stays bounded
 constexpr int kMaxStack = 256;    // >= 3 * (kMedianDepth + 31) + 1 pending children
@@ -649,9 +650,9 @@ void Bvh::collect_within(const Vec3& c, double radius,
 
 // The levels of the candidate grid. Level 0: cells of side h over the bounding box grown by
 // kGridMargin of its largest side (about kGridCellsPerTriangle cells per triangle), listed where
-// their centre lies within that margin of the surface. Levels 1, 2: cubes of kGridOuterCells
-// cells about the box centre, reaching kGridOuterReach radii, listed where no finer level lists
-// the whole cell.
+// their centre lies within that margin of the surface. Levels 1, 2: cubes of
+// kGridOuterCellsPerTriangle cells per triangle (at most kGridMaxCells) about the box centre,
+// reaching kGridOuterReach radii, listed where no finer level lists the whole cell.
 void Bvh::build_grid() {
   grid_.clear();
   entries_.clear();
@@ -682,8 +683,8 @@ void Bvh::build_grid() {
   for (const double reach : kGridOuterReach) {
     const Eigen::AlignedBox3d outer(centre - Vec3::Constant(reach * radius),
                                     centre + Vec3::Constant(reach * radius));
-    build_grid_level(outer, kGridOuterCells, kGridMaxEntries,
-                     std::numeric_limits<double>::infinity(), 0.0);
+    build_grid_level(outer, std::min<double>(kGridOuterCellsPerTriangle * real, kGridMaxCells),
+                     kGridMaxEntries, std::numeric_limits<double>::infinity(), 0.0);
   }
 }
 
