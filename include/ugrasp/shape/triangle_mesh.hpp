@@ -57,8 +57,8 @@ struct MeshOptions {
   int leaf_size = 4;
   /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles in three
   /// levels (fine around the surface, coarser out to 1.5 and 3 radii) that answers most queries
-  /// there without the tree (2-3x fewer instructions; for the 152-triangle horse ~7 MB and
-  /// ~0.1 s to build; docs/shapes.md "Candidate grid"). Exact either way.
+  /// there without the tree (2-3x fewer instructions than the tree; for the 152-triangle horse ~7
+  /// MB and 0.15-0.2 s to build; docs/shapes.md "Candidate grid"). Exact either way.
   bool candidate_grid = true;
 };
 
