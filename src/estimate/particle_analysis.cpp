@@ -187,7 +187,8 @@ WeightedStats weighted_stats(const std::vector<Particle>& particles,
     const Vec6 d = dev[k] - dev_mean;
     out.cov += w[k] * d * d.transpose();
   }
-  out.cov = 0.5 * (out.cov + out.cov.transpose());
+  // .eval(): reading the transpose while writing out.cov would alias (Eigen evaluates lazily).
+  out.cov = (0.5 * (out.cov + out.cov.transpose())).eval();
   out.position_cov = out.cov.topLeftCorner<3, 3>();
   out.orientation_cov = out.cov.bottomRightCorner<3, 3>();
   return out;

@@ -88,6 +88,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   par["max_redraws"] = sp.max_redraws;
   par["hold_zoom_ess_fraction"] = sp.hold_zoom_ess_fraction;
   par["max_particles"] = sp.max_particles;
+  par["capped_draws_per_survivor"] = sp.capped_draws_per_survivor;
   par["max_final_particles"] = sp.max_final_particles;
   par["fold_continuous_symmetry"] = sp.fold_continuous_symmetry;
   par["seed"] = sp.seed;
@@ -167,6 +168,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                      {"effective_sample_size", t.effective_sample_size},
                      {"capped", t.capped},
                      {"held", t.held},
+                     {"survivors_limited", t.survivors_limited},
                      {"seconds", t.seconds}});
   }
   j["timing"] = {{"estimate_seconds", sr.seconds},

@@ -354,6 +354,8 @@ void validate(const ScalingSeriesParams& p) {
     fail("final_rotation_radius must be positive");
   if (!(p.zoom > 0.0 && p.zoom < 1.0)) fail("zoom must be in (0, 1)");
   if (p.max_redraws < 0) fail("max_redraws must be >= 0");
+  if (!(p.capped_draws_per_survivor >= 1.0) || !std::isfinite(p.capped_draws_per_survivor))
+    fail("capped_draws_per_survivor must be >= 1");
   if (!(p.hold_zoom_ess_fraction >= 0.0 && p.hold_zoom_ess_fraction <= 1.0))
     fail("hold_zoom_ess_fraction must be in [0, 1]");
   if (p.max_particles < 1) fail("max_particles must be >= 1");
@@ -425,8 +427,17 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     const BallRadius next = final_step || tr.held ? radius : scaled(radius, params.zoom);
 
     if (!final_step) {
-      const std::size_t draws = particles.size();
-      const std::vector<std::size_t> survivors = prune(weights, draws, prune_stream(root, n));
+      // |X̄| resampling draws; when the next cover is predicted to exceed the cap (at this
+      // cover's acceptance rate), only as many as it can serve with capped_draws_per_survivor
+      // particles per ball.
+      std::vector<std::size_t> survivors = prune(weights, particles.size(), prune_stream(root, n));
+      const double next_cap = static_cast<double>(params.max_particles);
+      const auto served = static_cast<std::size_t>(next_cap / params.capped_draws_per_survivor);
+      if (acceptance * static_cast<double>(survivors.size()) * params.per_neighborhood > next_cap &&
+          particles.size() > served) {
+        survivors = prune(weights, std::max<std::size_t>(1, served), prune_stream(root, n));
+        tr.survivors_limited = true;
+      }
       centres.clear();
       for (std::size_t s : survivors) centres.push_back(particles[s]);
       tr.survivors = centres.size();

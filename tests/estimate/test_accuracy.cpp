@@ -116,13 +116,13 @@ TEST(Accuracy, GlueStick) {
   EXPECT_LE(r.median_best_error(), 0.01);
 }
 
-// The horse (152 triangles, 70 × 20 × 51 mm): its posterior is nearly uniform in orientation
-// (std 50–80° about every axis: the normal-only visibility of Eq. 4 lets most facets of a small
-// non-convex mesh explain a point), so at the default particle caps the set covers it sparsely.
-// The median error is asserted; the 10° support is measured and reported (docs/estimate.md:
-// 35–45 % at the defaults, 100 % with max_particles = 20000, which takes ~5 s).
+// The horse (152 triangles, 70 × 20 × 51 mm): its posterior is broad in orientation (the
+// normal-only visibility of Eq. 4 lets many facets of a small non-convex mesh explain a point),
+// the hardest case for the capped cover (docs/estimate.md: support 52 % before the
+// capped_draws_per_survivor rule, 90 % with it over 100 validation poses).
 TEST(Accuracy, Horse) {
   const ObjectResult& r = run_object("horse");
+  EXPECT_GE(r.support_rate(), 0.9);
   EXPECT_LE(r.median_best_error(), 0.01);
   std::vector<double> nearest;
   for (const Trial& t : r.trials) nearest.push_back(t.nearest_rotation * 180.0 / kPi);
@@ -133,12 +133,13 @@ TEST(Accuracy, Horse) {
 }
 
 // The held zoom (ScalingSeriesParams::hold_zoom_ess_fraction = 0.3) exists for posteriors like
-// the horse's: on the same clouds and seeds it must widen the support markedly (docs/estimate.md:
-// 40 % -> 80 % here, 60 % -> 88 % on 40 validation poses) without losing accuracy.
+// the horse's: on the same clouds and seeds it must not lose support and must keep the median
+// error within 1 cm (docs/estimate.md: 90 % -> 95 % over 100 validation poses).
 TEST(Accuracy, HorseWithHeldZoom) {
   const ObjectResult& fixed = run_object("horse");
   const ObjectResult& held = run_object("horse", 0.3);
-  EXPECT_GE(held.support_rate(), fixed.support_rate() + 0.2);
+  EXPECT_GE(held.support_rate(), fixed.support_rate());
+  EXPECT_GE(held.support_rate(), 0.9);
   EXPECT_LE(held.median_best_error(), 0.01);
 }
 

@@ -260,6 +260,36 @@ TEST(ScalingSeries, ZoomIsHeldOnlyAfterCappedFlatIterations) {
               1e-12);
 }
 
+// Under a tight cap Prune keeps at most max_particles / capped_draws_per_survivor survivors
+// when the next cover would exceed the cap, so a capped cover gives each ball ≥ 2 particles on
+// average; 1 (the reference's |X̄| draws) never limits.
+TEST(ScalingSeries, CappedRunsLimitTheSurvivors) {
+  const Box box(0.055, 0.035, 0.085);
+  Rng rng(12);
+  const Pose truth = testing::random_pose_in_front(rng);
+  const PointCloudLikelihood lik(box, box_cloud(box, truth, 8, 0.005), kEye);
+  ScalingSeriesParams p = small_params();
+  p.max_particles = 300;
+  p.max_final_particles = 500;
+  const ScalingSeriesResult r = scaling_series(lik, p);
+  int limited = 0;
+  for (std::size_t n = 0; n + 1 < r.trace.size(); ++n) {
+    const IterationTrace& t = r.trace[n];
+    if (!t.survivors_limited) continue;
+    ++limited;
+    EXPECT_LE(t.survivors, 150u) << "iteration " << t.iteration;
+    if (r.trace[n + 1].capped) {
+      EXPECT_GE(static_cast<double>(r.trace[n + 1].particles) /
+                    static_cast<double>(r.trace[n + 1].centres),
+                1.5)
+          << "iteration " << t.iteration + 1;
+    }
+  }
+  EXPECT_GT(limited, 0);
+  p.capped_draws_per_survivor = 1.0;
+  for (const IterationTrace& t : scaling_series(lik, p).trace) EXPECT_FALSE(t.survivors_limited);
+}
+
 // Noise-free points of a sphere: the best particle is within 2 mm of the centre. With the
 // rotation folded away the final set has 15 draws per 3.04 mm ball, about 1.2 mm apart.
 TEST(ScalingSeries, FindsASphereFromNoiseFreePoints) {
@@ -290,6 +320,8 @@ TEST(ScalingSeries, RejectsInvalidParameters) {
   EXPECT_THROW(validate(bad([](auto& p) { p.iterations = 0; })), std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.per_neighborhood = 0; })), std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.zoom = 1.0; })), std::invalid_argument);
+  EXPECT_THROW(validate(bad([](auto& p) { p.capped_draws_per_survivor = 0.5; })),
+               std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.hold_zoom_ess_fraction = -0.1; })),
                std::invalid_argument);
   EXPECT_THROW(validate(bad([](auto& p) { p.hold_zoom_ess_fraction = 1.5; })),

@@ -87,6 +87,15 @@ struct ScalingSeriesParams {
   /// asks for 10^4–10^5 particles per iteration on 20-point clouds, whose posteriors are broad
   /// in orientation; 3000 keeps an estimate near 0.1–0.3 s on 2 cores).
   std::size_t max_particles = 3000;
+  /// Prune resamples |X̄| draws (reference/algorithms.md §1.3) but at most
+  /// max_particles / capped_draws_per_survivor, so that when the next cover is capped each
+  /// survivor's ball still gets about this many draws. With 1 (resample |X̄|, the reference's
+  /// rule) a capped cover gives ~1.7 draws per ball: every parent has about one child, and
+  /// resampling is nearly pure drift — which regions survive is random, not chosen by the
+  /// weights. 2 is the least that leaves room for selection. Range >= 1; default 2. Measured
+  /// (docs/estimate.md, 100 horse trials): support 52 % at 1, 91 % at 2, 78 % at 4; the
+  /// primitives unchanged. No effect on runs that never reach the cap.
+  double capped_draws_per_survivor = 2.0;
   /// The same cap for the final cover (the returned set), which sets how finely the posterior
   /// is represented. Range >= 1; default 20000.
   std::size_t max_final_particles = 20000;
@@ -128,6 +137,9 @@ struct IterationTrace {
   std::size_t survivors = 0;           // distinct particles after Prune (centres of V_n)
   double effective_sample_size = 0.0;  // 1 / Σ w²
   bool capped = false;
+  /// Prune resampled only max_particles / capped_draws_per_survivor draws (the next cover was
+  /// predicted to exceed the cap).
+  bool survivors_limited = false;
   /// The zoom was held: this cover was capped and its weights flat, so radius == cover_radius.
   bool held = false;
   double seconds = 0.0;
