@@ -334,12 +334,13 @@ struct BvhBuilder {
 };
 
 void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
-                const std::vector<Vec3>& normals, int leaf_size, bool grid) {
+                const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels) {
   BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, 4), {}, {}, {}, {}};
   builder.run();
   grid_.clear();
   entries_.clear();
-  if (grid) build_grid();
+  if (grid)
+    build_grid(std::clamp(outer_grid_levels, 0, static_cast<int>(std::size(kGridOuterReach))));
 }
 
 MeshHit Bvh::closest(const Vec3& q) const {
@@ -653,7 +654,7 @@ void Bvh::collect_within(const Vec3& c, double radius,
 // their centre lies within that margin of the surface. Levels 1, 2: cubes of
 // kGridOuterCellsPerTriangle cells per triangle (at most kGridMaxCells) about the box centre,
 // reaching kGridOuterReach radii, listed where no finer level lists the whole cell.
-void Bvh::build_grid() {
+void Bvh::build_grid(int outer_levels) {
   grid_.clear();
   entries_.clear();
   int real = 0;
@@ -680,7 +681,8 @@ void Bvh::build_grid() {
   build_grid_level(
       fine, std::min<double>(static_cast<double>(kGridCellsPerTriangle) * real, kGridMaxCells),
       kGridMaxEntries, margin, 1.0);
-  for (const double reach : kGridOuterReach) {
+  for (int level = 0; level < outer_levels; ++level) {
+    const double reach = kGridOuterReach[level];
     const Eigen::AlignedBox3d outer(centre - Vec3::Constant(reach * radius),
                                     centre + Vec3::Constant(reach * radius));
     build_grid_level(outer, std::min<double>(kGridOuterCellsPerTriangle * real, kGridMaxCells),

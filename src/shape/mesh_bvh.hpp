@@ -88,9 +88,10 @@ class Bvh {
   static constexpr std::int32_t kEmpty = std::numeric_limits<std::int32_t>::min();
 
   /// leaf_size: triangles per leaf, clamped to [1, 4] (a leaf is one packet). grid: also build
-  /// the candidate grid (meshes up to kGridMaxTriangles triangles).
+  /// the candidate grid (meshes up to kGridMaxTriangles triangles), with `outer_grid_levels`
+  /// coarser levels (0-2) beyond the fine one.
   void build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
-             const std::vector<Vec3>& normals, int leaf_size, bool grid);
+             const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels);
 
   MeshHit closest(const Vec3& q) const;
   /// Over the triangles with n . (v - a) > 0; triangle = -1 and found = false if there is none.
@@ -113,7 +114,7 @@ class Bvh {
                 const Vec3& best_offset) const;
   template <bool kVisible>
   MeshHit grid_query(const Vec3& q, const Vec3& viewpoint) const;
-  void build_grid();
+  void build_grid(int outer_levels);
   void build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max_entries,
                         double max_nearest, double extra);
   // The listed cell of `level` holding q (nullptr if none), and its centre.

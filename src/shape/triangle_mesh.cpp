@@ -306,7 +306,8 @@ std::shared_ptr<MeshData> build_mesh(std::vector<Vec3> in_v,
   }
   d->area = acc;
   d->volume = vol;
-  d->bvh.build(d->vertices, d->triangles, d->normals, opt.leaf_size, opt.candidate_grid);
+  d->bvh.build(d->vertices, d->triangles, d->normals, opt.leaf_size, opt.candidate_grid,
+               opt.outer_grid_levels);
   return d;
 }
 

@@ -85,6 +85,14 @@ const TriangleMesh& horse() {  // the project's horse (data/objects), 152 triang
   static const TriangleMesh m = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
   return m;
 }
+const TriangleMesh& horse_outer() {  // the same with MeshOptions::outer_grid_levels = 2
+  static const TriangleMesh m = [] {
+    MeshOptions o;
+    o.outer_grid_levels = 2;
+    return TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj", 1.0, o);
+  }();
+  return m;
+}
 const TriangleMesh& duck() {  // Debian assimp-testmodels' COLLADA duck, 4212 triangles, ~8 cm
   static const TriangleMesh m =
       TriangleMesh::from_file(test::kAssimpModels + "/Collada/duck.dae", 0.05);
@@ -116,6 +124,7 @@ int main(int argc, char** argv) {
   register_shape<Cylinder>("cylinder", glue_stick);
   register_shape<Box>("box", box);
   register_shape<TriangleMesh>("horse152", horse);
+  register_shape<TriangleMesh>("horse152_outer2", horse_outer);
   register_shape<TriangleMesh>("duck4212", duck);
   register_shape<TriangleMesh>("icosphere5120", icosphere5120);
   benchmark::Initialize(&argc, argv);

@@ -201,9 +201,13 @@ TEST(MeshQueries, OuterGridLevelsAnswerFarQueriesExactly) {
   // Beyond the finest grid level (the box grown by 15 % of its largest side) the coarser levels,
   // out to 1.5 and 3 radii, answer: check that they do, and that their answers are the brute-force
   // ones, for closest and closest-visible queries and viewpoints from near to far (and beyond the
-  // last level, from the tree).
+  // last level, from the tree). The outer levels are opt-in (MeshOptions::outer_grid_levels).
+  MeshOptions outer;
+  outer.outer_grid_levels = 2;
+  const TriangleMesh blob_mesh = blob(10, 9, 0.03, 0.25);
   for (const TriangleMesh& m :
-       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj"), blob(10, 9, 0.03, 0.25)}) {
+       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj", 1.0, outer),
+        TriangleMesh(blob_mesh.vertices(), blob_mesh.triangles(), "blob", outer)}) {
     SCOPED_TRACE(m.source());
     Rng rng(21);
     const Vec3 c = m.bounding_box().center();

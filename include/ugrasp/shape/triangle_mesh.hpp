@@ -55,11 +55,17 @@ struct MeshOptions {
   /// Largest number of triangles in a BVH leaf. Range [1, 4] (a leaf is one 4-lane packet); 4
   /// measured fastest (docs/shapes.md).
   int leaf_size = 4;
-  /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles in three
-  /// levels (fine around the surface, coarser out to 1.5 and 3 radii) that answers most queries
-  /// there without the tree (2-3x fewer instructions than the tree; for the 152-triangle horse ~7
-  /// MB and 0.15-0.2 s to build; docs/shapes.md "Candidate grid"). Exact either way.
+  /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles around
+  /// the surface (the bounding box grown by 15 %) that answers most near-surface queries
+  /// without the tree (2-3x fewer instructions; for the 152-triangle horse 0.85 MB and ~40 ms
+  /// to build; docs/shapes.md "Candidate grid"). Exact either way.
   bool candidate_grid = true;
+  /// Coarser grid levels beyond the fine one, out to 1.5 and 3 bounding radii (with
+  /// candidate_grid). Range [0, 2]; default 0. They halve the instructions of far queries
+  /// (horse spread 2354 -> 1204) but cost ~7 MB and 0.15-0.2 s of build for the horse, and in the
+  /// pose estimator the extra cache misses ate the gain (docs/shapes.md): for many far queries
+  /// on a mesh built once.
+  int outer_grid_levels = 0;
 };
 
 /// What construction found and did.
