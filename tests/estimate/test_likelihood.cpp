@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 
 #include "estimate_test_util.hpp"
@@ -12,6 +13,36 @@
 #include "ugrasp/shape/sphere.hpp"
 #include "ugrasp/shape/triangle_mesh.hpp"
 #include "ugrasp/synth/synthetic_cloud.hpp"
+
+namespace ugrasp {
+namespace likelihood_test {
+// The same mesh behind a wrapper that does not declare kCostlyQueries: its likelihood queries
+// every point, so it is the reference for the bounded evaluation of meshes.
+struct PlainMesh {
+  const TriangleMesh& mesh;
+  SurfacePoint closest(const Vec3& q) const { return mesh.closest(q); }
+  SurfacePoint closest_visible(const Vec3& q, const Vec3& v) const {
+    return mesh.closest_visible(q, v);
+  }
+  SurfacePoint sample_surface(Rng& rng) const { return mesh.sample_surface(rng); }
+  double area() const { return mesh.area(); }
+  double bounding_radius() const { return mesh.bounding_radius(); }
+  Eigen::AlignedBox3d bounding_box() const { return mesh.bounding_box(); }
+  const Symmetry& symmetry() const { return mesh.symmetry(); }
+};
+
+// The mesh again, declared costly, counting its closest-visible queries.
+struct CountingMesh : PlainMesh {
+  std::size_t* queries;
+  SurfacePoint closest_visible(const Vec3& q, const Vec3& v) const {
+    ++*queries;
+    return mesh.closest_visible(q, v);
+  }
+};
+}  // namespace likelihood_test
+template <>
+inline constexpr bool kCostlyQueries<likelihood_test::CountingMesh> = true;
+}  // namespace ugrasp
 
 namespace ugrasp::estimate {
 
@@ -24,6 +55,8 @@ template class PointCloudLikelihood<TriangleMesh>;
 
 namespace {
 
+using likelihood_test::CountingMesh;
+using likelihood_test::PlainMesh;
 using testing::kEye;
 
 TEST(KeptPointCount, CeilOfFractionClamped) {
@@ -157,6 +190,45 @@ TEST(Likelihood, TrimmingIgnoresAnInjectedOutlier) {
     EXPECT_GT(expected, 100.0);
     EXPECT_NEAR(lik_all.potential(truth), expected, 1e-9 * expected);
   }
+}
+
+// Meshes skip the query of points that their bounding box proves trimmed: the potential must be
+// bit-identical to querying every point, for every noise model, near and far from the truth,
+// with outliers, and for clouds where points are found = false (viewpoint inside the box).
+TEST(Likelihood, BoundedMeshEvaluationIsBitIdentical) {
+  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const PlainMesh plain{horse};
+  static_assert(kCostlyQueries<TriangleMesh> && !kCostlyQueries<PlainMesh>);
+  std::size_t queries = 0, terms_total = 0;
+  const CountingMesh counting{{horse}, &queries};
+  Rng rng(61);
+  for (int trial = 0; trial < 12; ++trial) {
+    const Pose truth = testing::random_pose_in_front(rng);
+    synth::SynthOptions o;
+    o.points = 13 + trial % 3 * 7;  // 13, 20, 27
+    o.outlier_fraction = 0.15;
+    o.seed = 610 + trial;
+    const auto pts = synth::make_synthetic_cloud(horse, truth, kEye, o).points;
+    for (int mode = 0; mode < 3; ++mode) {
+      LikelihoodOptions lo;
+      if (mode == 1) lo.noise.ray_stretch = 1.7;
+      if (mode == 2) lo.noise.covariance = Mat3(Vec3(2e-5, 4e-5, 1e-4).asDiagonal());
+      const PointCloudLikelihood fast(horse, pts, kEye, lo);
+      const PointCloudLikelihood slow(plain, pts, kEye, lo);
+      const PointCloudLikelihood counted(counting, pts, kEye, lo);
+      for (int k = 0; k < 200; ++k) {
+        const double spread = k < 100 ? 0.01 : 0.1;
+        const Pose x(rng.rotation(), truth.translation + rng.in_ball(spread));
+        const double a = fast.potential(x), b = slow.potential(x);
+        ASSERT_EQ(a, b) << "trial " << trial << " mode " << mode << " pose " << k;
+        ASSERT_EQ(counted.potential(x), b);
+        terms_total += pts.size();
+      }
+    }
+  }
+  // Some points were proven trimmed without a query (poses up to 10 cm off, 15 % outliers).
+  EXPECT_LT(queries, terms_total);
+  std::printf("bounded mesh likelihood: %zu of %zu points queried\n", queries, terms_total);
 }
 
 // Ray stretch: C_i = σ²(I + (k² − 1) u uᵀ); full covariance: rᵀC⁻¹r with r in the world frame.

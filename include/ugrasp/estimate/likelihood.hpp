@@ -25,6 +25,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -116,6 +118,14 @@ class PointCloudLikelihood {
     }
     unexplained_potential_ =
         options.unexplained_distance * options.unexplained_distance / min_variance;
+    // e_i >= |r|² / (largest variance): along a stretched ray the variance is k²σ².
+    min_information_ =
+        n.covariance
+            ? 1.0 / Eigen::SelfAdjointEigenSolver<Mat3>(*n.covariance).eigenvalues().maxCoeff()
+            : 1.0 / (n.sigma * n.sigma * n.ray_stretch * n.ray_stretch);
+    box_ = shape_.bounding_box();
+    // 1 nm per metre of scale: far above the rounding of a surface point or of the distance.
+    box_slack_ = 1e-9 * (1.0 + box_.diagonal().norm() + box_.center().norm());
     kept_ = kept_point_count(points_.size(), options.keep_fraction);
   }
 
@@ -138,7 +148,9 @@ class PointCloudLikelihood {
   /// The trimmed data potential of Eq. (6): the sum of the kept_count() smallest e_i. When at
   /// most 8 points are trimmed (clouds of up to 40 points at 0.8) the trimmed ones are held
   /// back in a small array while the others are summed, no sort and no buffer; otherwise
-  /// std::nth_element on a thread-local buffer.
+  /// std::nth_element on a thread-local buffer. For shapes with costly queries (kCostlyQueries:
+  /// meshes) a point whose bounding-box lower bound already exceeds kept_count() exact terms is
+  /// never queried: it is surely trimmed, and the result is bit-identical (bounded_terms()).
   double potential(const Pose& pose) const {
     const std::size_t dropped = points_.size() - kept_;
     double sum = 0.0;
@@ -147,20 +159,15 @@ class PointCloudLikelihood {
       return sum;
     }
     if (dropped <= kHeldBack) {
-      std::array<double, kHeldBack> held{};
-      std::size_t n_held = 0;
-      for_each_term(pose, [&](std::size_t, double e) {
-        if (n_held < dropped) {
-          held[n_held++] = e;
-          return;
-        }
-        std::size_t smallest = 0;  // the smallest held term: the one a larger e displaces
-        for (std::size_t j = 1; j < dropped; ++j)
-          if (held[j] < held[smallest]) smallest = j;
-        if (e > held[smallest]) std::swap(e, held[smallest]);
-        sum += e;
-      });
-      return sum;
+      if constexpr (kCostlyQueries<S>) {
+        thread_local std::vector<double> terms;
+        bounded_terms(pose, terms);
+        return held_back_sum(dropped, [&](auto&& f) {
+          for (std::size_t i = 0; i < terms.size(); ++i) f(i, terms[i]);
+        });
+      } else {
+        return held_back_sum(dropped, [&](auto&& f) { for_each_term(pose, f); });
+      }
     }
     thread_local std::vector<double> scratch;
     point_potentials(pose, scratch);
@@ -179,6 +186,46 @@ class PointCloudLikelihood {
   enum class Mode { kIsotropic, kRay, kFull };
   static constexpr std::size_t kHeldBack = 8;
 
+  // Σ of all terms but the `dropped` largest, as `each(f)` calls f(i, e_i) in cloud order: the
+  // largest seen so far are held back in a small array, the others summed as they come.
+  template <class Each>
+  static double held_back_sum(std::size_t dropped, Each&& each) {
+    std::array<double, kHeldBack> held{};
+    std::size_t n_held = 0;
+    double sum = 0.0;
+    each([&](std::size_t, double e) {
+      if (n_held < dropped) {
+        held[n_held++] = e;
+        return;
+      }
+      std::size_t smallest = 0;  // the smallest held term: the one a larger e displaces
+      for (std::size_t j = 1; j < dropped; ++j)
+        if (held[j] < held[smallest]) smallest = j;
+      if (e > held[smallest]) std::swap(e, held[smallest]);
+      sum += e;
+    });
+    return sum;
+  }
+
+  // e_i of point i, whose object-frame position is q (Eq. 4 with the chosen covariance).
+  double term(std::size_t i, const Vec3& q, const Vec3& view_obj, const Mat3& rt,
+              const Mat3& info_obj) const {
+    const SurfacePoint x0 = shape_.closest_visible(q, view_obj);
+    if (!x0.found) return unexplained_potential_;
+    const Vec3 r = q - x0.point;  // object frame; ‖R r‖ = ‖r‖
+    switch (mode_) {
+      case Mode::kIsotropic:
+        break;
+      case Mode::kRay: {
+        const double along = r.dot(rt * rays_[i]);
+        return (r.squaredNorm() - ray_shrink_ * along * along) * inv_sigma2_;
+      }
+      case Mode::kFull:
+        return r.dot(info_obj * r);
+    }
+    return r.squaredNorm() * inv_sigma2_;
+  }
+
   // Calls f(i, e_i) for every point in cloud order.
   template <class F>
   void for_each_term(const Pose& pose, F&& f) const {
@@ -186,26 +233,49 @@ class PointCloudLikelihood {
     const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
     Mat3 info_obj = Mat3::Zero();  // Rᵀ C⁻¹ R: rᵀC⁻¹r on the object-frame residual
     if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
-    for (std::size_t i = 0; i < points_.size(); ++i) {
-      const Vec3 q = rt * (points_[i] - pose.translation);
-      const SurfacePoint x0 = shape_.closest_visible(q, view_obj);
-      if (!x0.found) {
-        f(i, unexplained_potential_);
-        continue;
-      }
-      const Vec3 r = q - x0.point;  // object frame; ‖R r‖ = ‖r‖
-      switch (mode_) {
-        case Mode::kIsotropic:
-          f(i, r.squaredNorm() * inv_sigma2_);
-          break;
-        case Mode::kRay: {
-          const double along = r.dot(rt * rays_[i]);
-          f(i, (r.squaredNorm() - ray_shrink_ * along * along) * inv_sigma2_);
-          break;
-        }
-        case Mode::kFull:
-          f(i, r.dot(info_obj * r));
-          break;
+    for (std::size_t i = 0; i < points_.size(); ++i)
+      f(i, term(i, rt * (points_[i] - pose.translation), view_obj, rt, info_obj));
+  }
+
+  // The terms in cloud order, +∞ for points that are surely trimmed: points are queried in
+  // increasing order of the lower bound e_i ≥ min_information·d(q_i, box)² (capped by the
+  // unexplained potential, which a found = false point costs), and the rest are skipped once
+  // kept_count() exact terms lie strictly below the next bound. A skipped term exceeds kept_
+  // others, so it is among the trimmed, and held_back_sum() treats +∞ exactly as it would the
+  // true value (it enters the held array on arrival and stays): the sum is bit-identical.
+  void bounded_terms(const Pose& pose, std::vector<double>& terms) const {
+    const std::size_t m = points_.size();
+    const Mat3 rt = pose.matrix().transpose();
+    const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
+    Mat3 info_obj = Mat3::Zero();
+    if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
+    thread_local std::vector<Vec3> q;
+    thread_local std::vector<double> bound;
+    thread_local std::vector<std::uint32_t> order;
+    thread_local std::vector<double> smallest;  // the kept_ smallest exact terms, ascending
+    q.resize(m);
+    bound.resize(m);
+    order.resize(m);
+    terms.assign(m, std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < m; ++i) {
+      q[i] = rt * (points_[i] - pose.translation);
+      const double d = std::max(0.0, box_.exteriorDistance(q[i]) - box_slack_);
+      bound[i] = std::min(d * d * min_information_, unexplained_potential_);
+      order[i] = static_cast<std::uint32_t>(i);
+    }
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return bound[a] < bound[b] || (bound[a] == bound[b] && a < b);
+    });
+    smallest.clear();
+    for (const std::uint32_t i : order) {
+      if (smallest.size() == kept_ && bound[i] > smallest.back()) break;
+      const double e = term(i, q[i], view_obj, rt, info_obj);
+      terms[i] = e;
+      if (smallest.size() < kept_) {
+        smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), e), e);
+      } else if (e < smallest.back()) {
+        smallest.pop_back();
+        smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), e), e);
       }
     }
   }
@@ -220,6 +290,9 @@ class PointCloudLikelihood {
   Mat3 information_ = Mat3::Identity();
   std::vector<Vec3> rays_;
   double unexplained_potential_ = 0.0;
+  double min_information_ = 0.0;  // smallest eigenvalue of C⁻¹ (lower bounds on e_i)
+  Eigen::AlignedBox3d box_;       // the shape's bounding box, object frame
+  double box_slack_ = 0.0;        // subtracted from box distances (rounding)
   std::size_t kept_ = 0;
 };
 

@@ -60,6 +60,12 @@ concept Shape = requires(const S& s, const Vec3& q, const Vec3& viewpoint, Rng& 
 };
 // clang-format on
 
+/// True for shapes whose closest-point queries cost far more than a bounding-box test (meshes):
+/// callers may then spend a cheap lower bound to skip queries whose answer cannot matter
+/// (estimate/likelihood.hpp). Specialised next to such shapes.
+template <class S>
+inline constexpr bool kCostlyQueries = false;
+
 /// A surface point drawn uniformly among the points visible from `viewpoint` (by rejection;
 /// returns found = false after `max_tries` misses, e.g. when the viewpoint is inside).
 template <Shape S>

@@ -167,4 +167,8 @@ class TriangleMesh {
   Symmetry symmetry_;
 };
 
+/// Mesh queries cost 0.1–2 µs, a bounding-box distance a few ns.
+template <>
+inline constexpr bool kCostlyQueries<TriangleMesh> = true;
+
 }  // namespace ugrasp
