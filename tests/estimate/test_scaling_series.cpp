@@ -196,14 +196,25 @@ TEST(ScalingSeries, EvenDensityCoverHasEvenDensity) {
             detail::even_density_cover(metric, centres, {r, 0.0}, 50, 0, 11, 3).size());
 }
 
-TEST(ScalingSeries, CapIsReportedAndRespected) {
-  const Box box(0.055, 0.035, 0.085);
+// A 20-point cloud of the box (synthetic, seed `cloud_seed`) and caps of 300 / 500: a run that
+// hits the cap early.
+PointCloudLikelihood<Box> tight_cap_box(std::uint64_t cloud_seed) {
+  static const Box box(0.055, 0.035, 0.085);
   Rng rng(12);
   const Pose truth = testing::random_pose_in_front(rng);
-  const PointCloudLikelihood lik(box, box_cloud(box, truth, 5, 0.005), kEye);
+  return PointCloudLikelihood(box, box_cloud(box, truth, cloud_seed, 0.005), kEye);
+}
+
+ScalingSeriesParams tight_cap_params() {
   ScalingSeriesParams p = small_params();
   p.max_particles = 300;
   p.max_final_particles = 500;
+  return p;
+}
+
+TEST(ScalingSeries, CapIsReportedAndRespected) {
+  const PointCloudLikelihood lik = tight_cap_box(5);
+  ScalingSeriesParams p = tight_cap_params();
   const ScalingSeriesResult r = scaling_series(lik, p);
   EXPECT_TRUE(r.cap_hit);
   bool some_capped = false;
@@ -223,13 +234,8 @@ TEST(ScalingSeries, CapIsReportedAndRespected) {
 // particles) the radius stays, otherwise it shrinks by the zoom; τ follows the paper's schedule
 // either way. A fraction of 1 (the default) gives the paper's radii exactly.
 TEST(ScalingSeries, ZoomIsHeldOnlyAfterCappedFlatIterations) {
-  const Box box(0.055, 0.035, 0.085);
-  Rng rng(12);
-  const Pose truth = testing::random_pose_in_front(rng);
-  const PointCloudLikelihood lik(box, box_cloud(box, truth, 5, 0.005), kEye);
-  ScalingSeriesParams p = small_params();
-  p.max_particles = 300;
-  p.max_final_particles = 500;
+  const PointCloudLikelihood lik = tight_cap_box(5);
+  ScalingSeriesParams p = tight_cap_params();
   p.hold_zoom_ess_fraction = 0.3;
   const ScalingSeriesResult r = scaling_series(lik, p);
   int holds = 0;
@@ -247,7 +253,7 @@ TEST(ScalingSeries, ZoomIsHeldOnlyAfterCappedFlatIterations) {
     EXPECT_NEAR(r.trace[n + 1].cover_radius.translation, t.radius.translation, 1e-15);
     holds += t.held ? 1 : 0;
   }
-  EXPECT_GT(holds, 0);  // 5 noisy points on a box: flat weights under a cap of 300
+  EXPECT_GT(holds, 0);  // flat weights under a cap of 300
   EXPECT_EQ(holds, r.zoom_holds);
   EXPECT_NEAR(r.final_radius.translation,
               p.initial_translation_radius * std::pow(p.zoom, 35 - holds), 1e-12);
@@ -264,13 +270,8 @@ TEST(ScalingSeries, ZoomIsHeldOnlyAfterCappedFlatIterations) {
 // when the next cover would exceed the cap, so a capped cover gives each ball ≥ 2 particles on
 // average; 1 (the reference's |X̄| draws) never limits.
 TEST(ScalingSeries, CappedRunsLimitTheSurvivors) {
-  const Box box(0.055, 0.035, 0.085);
-  Rng rng(12);
-  const Pose truth = testing::random_pose_in_front(rng);
-  const PointCloudLikelihood lik(box, box_cloud(box, truth, 8, 0.005), kEye);
-  ScalingSeriesParams p = small_params();
-  p.max_particles = 300;
-  p.max_final_particles = 500;
+  const PointCloudLikelihood lik = tight_cap_box(8);
+  ScalingSeriesParams p = tight_cap_params();
   const ScalingSeriesResult r = scaling_series(lik, p);
   int limited = 0;
   for (std::size_t n = 0; n + 1 < r.trace.size(); ++n) {
