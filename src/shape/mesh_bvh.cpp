@@ -521,8 +521,10 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
     margin = static_cast<float>(1e-5 * (viewpoint.cwiseAbs().maxCoeff() + extent_));
   }
   auto threshold_for = [tol](double distance) {
+    // Rounding to float moves a value by at most 2^-24 of it: the extra factor keeps it above
+    // (distance + tol)^2 without a call to nextafter.
     const double bound = (distance + tol) * (1.0 + 1e-6);
-    return round_up(bound * bound);
+    return static_cast<float>(bound * bound * (1.0 + 1e-6));
   };
   float threshold = kInf;   // prune a box or triangle whose float distance^2 is >= this
   double best2 = best2_in;  // exact, over resolved candidates (and the caller's seed)

@@ -249,36 +249,46 @@ class PointCloudLikelihood {
     const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
     Mat3 info_obj = Mat3::Zero();
     if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
-    thread_local std::vector<Vec3> q;
-    thread_local std::vector<double> bound;
-    thread_local std::vector<std::uint32_t> order;
-    thread_local std::vector<double> smallest;  // the kept_ smallest exact terms, ascending
-    q.resize(m);
-    bound.resize(m);
-    order.resize(m);
+    thread_local BoundScratch scratch;  // one thread-local lookup per pose
+    BoundScratch& s = scratch;
+    s.q.resize(m);
+    s.bound.resize(m);
+    s.order.resize(m);
+    s.smallest.resize(kept_);
     terms.assign(m, std::numeric_limits<double>::infinity());
     for (std::size_t i = 0; i < m; ++i) {
-      q[i] = rt * (points_[i] - pose.translation);
-      const double d = std::max(0.0, box_.exteriorDistance(q[i]) - box_slack_);
-      bound[i] = std::min(d * d * min_information_, unexplained_potential_);
-      order[i] = static_cast<std::uint32_t>(i);
+      s.q[i] = rt * (points_[i] - pose.translation);
+      const double d = std::max(0.0, box_.exteriorDistance(s.q[i]) - box_slack_);
+      const double b = std::min(d * d * min_information_, unexplained_potential_);
+      s.bound[i] = b;
+      // Insertion by (bound, index): the clouds of the paper's regime have 8–25 points.
+      std::size_t j = i;
+      for (; j > 0 && s.bound[s.order[j - 1]] > b; --j) s.order[j] = s.order[j - 1];
+      s.order[j] = static_cast<std::uint32_t>(i);
     }
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return bound[a] < bound[b] || (bound[a] == bound[b] && a < b);
-    });
-    smallest.clear();
-    for (const std::uint32_t i : order) {
-      if (smallest.size() == kept_ && bound[i] > smallest.back()) break;
-      const double e = term(i, q[i], view_obj, rt, info_obj);
+    // s.smallest[0, n): the n smallest exact terms so far, ascending (n <= kept_).
+    std::size_t n = 0;
+    for (const std::uint32_t i : s.order) {
+      if (n == kept_ && s.bound[i] > s.smallest[n - 1]) break;
+      const double e = term(i, s.q[i], view_obj, rt, info_obj);
       terms[i] = e;
-      if (smallest.size() < kept_) {
-        smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), e), e);
-      } else if (e < smallest.back()) {
-        smallest.pop_back();
-        smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), e), e);
+      if (n < kept_) {
+        ++n;
+      } else if (!(e < s.smallest[n - 1])) {
+        continue;
       }
+      std::size_t j = n - 1;  // insert e, dropping the largest when full
+      for (; j > 0 && s.smallest[j - 1] > e; --j) s.smallest[j] = s.smallest[j - 1];
+      s.smallest[j] = e;
     }
   }
+
+  struct BoundScratch {
+    std::vector<Vec3> q;
+    std::vector<double> bound;
+    std::vector<std::uint32_t> order;
+    std::vector<double> smallest;
+  };
 
   const S& shape_;
   std::vector<Vec3> points_;
