@@ -2,6 +2,10 @@
 
 #include <atomic>
 #include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "ugrasp/core/parallel.hpp"
 #include "ugrasp/core/pose.hpp"
@@ -67,6 +71,33 @@ TEST(Parallel, EveryIndexOnceAnyThreadCount) {
     parallel_for(hits.size(), t, [&](std::size_t i) { hits[i]++; });
     for (auto& h : hits) EXPECT_EQ(h.load(), 1);
   }
+}
+
+TEST(Parallel, RethrowsTheSmallestFailingIndex) {
+  for (unsigned t : {1u, 2u, 5u}) {
+    try {
+      parallel_for(1000, t, [](std::size_t i) {
+        if (i % 100 == 37) throw std::runtime_error(std::to_string(i));
+      });
+      ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "37") << t << " threads";
+    }
+  }
+}
+
+TEST(Parallel, NestedAndConcurrentCallsFinish) {
+  // A call from inside f runs serially; calls from two threads share the workers in turn.
+  std::vector<std::atomic<int>> hits(64 * 64);
+  auto nested = [&] {
+    parallel_for(64, 2, [&](std::size_t i) {
+      parallel_for(64, 2, [&](std::size_t j) { hits[i * 64 + j]++; });
+    });
+  };
+  std::thread other(nested);
+  nested();
+  other.join();
+  for (auto& h : hits) EXPECT_EQ(h.load(), 2);
 }
 
 TEST(Parallel, RethrowsWorkerException) {
