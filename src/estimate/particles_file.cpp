@@ -3,10 +3,14 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
 
 namespace ugrasp::estimate {
 namespace {
@@ -53,6 +57,48 @@ const char* fold_name(RotationFold f) {
 
 json radius(const BallRadius& r) {
   return {{"translation", r.translation}, {"rotation", r.rotation}};
+}
+
+// A double as nlohmann::json writes it: the shortest text that reads back to the same value
+// (std::to_chars), with ".0" on integral values, and null for NaN and infinities.
+void append_number(std::string& out, double x) {
+  if (!std::isfinite(x)) {
+    out += "null";
+    return;
+  }
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  const std::string_view text(buf, static_cast<std::size_t>(res.ptr - buf));
+  out += text;
+  if (text.find_first_of(".e") == std::string_view::npos) out += ".0";
+}
+
+// One particle, the same object json(...).dump() would give:
+// {"position":[x,y,z],"orientation":[w,x,y,z],"weight":w,"log_likelihood":l,"cluster":c}.
+void append_particle(std::string& out, const Particle& p, long long cluster) {
+  const auto list = [&](std::initializer_list<double> values) {
+    out += '[';
+    bool first = true;
+    for (double v : values) {
+      if (!first) out += ',';
+      first = false;
+      append_number(out, v);
+    }
+    out += ']';
+  };
+  const Vec3& t = p.pose.translation;
+  const Quat& q = p.pose.rotation;
+  out += "{\"position\":";
+  list({t.x(), t.y(), t.z()});
+  out += ",\"orientation\":";
+  list({q.w(), q.x(), q.y(), q.z()});
+  out += ",\"weight\":";
+  append_number(out, p.weight);
+  out += ",\"log_likelihood\":";
+  append_number(out, p.log_likelihood);
+  out += ",\"cluster\":";
+  out += std::to_string(cluster);
+  out += '}';
 }
 
 }  // namespace
@@ -105,16 +151,9 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   j["units"] = {{"length", "m"}, {"angle", "rad"}, {"orientation", "quaternion [w, x, y, z]"}};
   j["input"] = {{"points", est.points}, {"kept_points", est.kept_points}};
 
-  json particles = json::array();
-  for (std::size_t i = 0; i < sr.particles.size(); ++i) {
-    const Particle& p = sr.particles[i];
-    json e = pose(p.pose);
-    e["weight"] = p.weight;
-    e["log_likelihood"] = p.log_likelihood;
-    e["cluster"] = i < an.cluster_of.size() ? an.cluster_of[i] : -1;
-    particles.push_back(std::move(e));
-  }
-  j["particles"] = std::move(particles);
+  // The particles are written below straight from sr.particles (one line each): building 20 000
+  // json objects and dumping them took ~0.12 s, a quarter of a horse run of `ugrasp estimate`.
+  j["particles"] = json::array();
 
   json best = pose(sr.best.pose);
   best["weight"] = sr.best.weight;
@@ -190,11 +229,11 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
     out += " ";
     out += json(it.key()).dump();
     out += ": ";
-    if (it.key() == "particles" && it->is_array()) {
+    if (it.key() == "particles") {
       out += "[";
-      for (std::size_t i = 0; i < it->size(); ++i) {
+      for (std::size_t i = 0; i < sr.particles.size(); ++i) {
         out += i ? ",\n  " : "\n  ";
-        out += (*it)[i].dump();
+        append_particle(out, sr.particles[i], i < an.cluster_of.size() ? an.cluster_of[i] : -1);
       }
       out += "\n ]";
     } else {
