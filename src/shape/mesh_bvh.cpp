@@ -7,10 +7,13 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+
+#include "ugrasp/core/parallel.hpp"
 
 namespace ugrasp::detail {
 
@@ -757,10 +760,14 @@ void Bvh::build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max
     }
     return false;
   };
-  std::vector<std::pair<double, std::uint32_t>> near;
+  // Slabs of constant z are independent: built in parallel into their own entry lists, then
+  // appended in z order (the same grid for any thread count).
   const double inf = std::numeric_limits<double>::infinity();
-  bool any = false;
-  for (int z = 0; z < level.n[2]; ++z)
+  std::vector<std::vector<GridEntry>> slab_entries(static_cast<std::size_t>(level.n[2]));
+  parallel_for(slab_entries.size(), 0, [&](std::size_t slab) {
+    const int z = static_cast<int>(slab);
+    std::vector<std::pair<double, std::uint32_t>> near;
+    std::vector<GridEntry>& out = slab_entries[slab];
     for (int y = 0; y < level.n[1]; ++y)
       for (int x = 0; x < level.n[0]; ++x) {
         const Vec3 lo = level.origin + level.h * Vec3(x, y, z);
@@ -778,15 +785,23 @@ void Bvh::build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max
         std::sort(near.begin(), near.begin() + keep);
         GridCell& cell =
             level.cells[(static_cast<std::size_t>(z) * level.n[1] + y) * level.n[0] + x];
-        cell.first = static_cast<std::uint32_t>(entries_.size());
+        cell.first = static_cast<std::uint32_t>(out.size());  // within the slab, for now
         cell.count = static_cast<std::uint32_t>(keep);
         for (int k = 0; k < keep; ++k)
-          entries_.push_back({static_cast<std::uint16_t>(near[k].second),
-                              static_cast<std::uint16_t>(
-                                  std::min(65535.0, std::floor(near[k].first / level.unit)))});
+          out.push_back({static_cast<std::uint16_t>(near[k].second),
+                         static_cast<std::uint16_t>(
+                             std::min(65535.0, std::floor(near[k].first / level.unit)))});
         cell.reach = round_down(keep < m ? near[keep].first : radius);
-        any = true;
       }
+  });
+  bool any = false;
+  const std::size_t per_slab = static_cast<std::size_t>(level.n[0]) * level.n[1];
+  for (std::size_t slab = 0; slab < slab_entries.size(); ++slab) {
+    const auto base = static_cast<std::uint32_t>(entries_.size());
+    for (std::size_t k = slab * per_slab; k < (slab + 1) * per_slab; ++k)
+      if (level.cells[k].count > 0) level.cells[k].first += base, any = true;
+    entries_.insert(entries_.end(), slab_entries[slab].begin(), slab_entries[slab].end());
+  }
   if (any) grid_.push_back(std::move(level));
 }
 

@@ -57,8 +57,9 @@ struct MeshOptions {
   int leaf_size = 4;
   /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles around
   /// the surface (the bounding box grown by 15 %) that answers most near-surface queries
-  /// without the tree (2-3x fewer instructions; for the 152-triangle horse 0.85 MB and ~40 ms
-  /// to build; docs/shapes.md "Candidate grid"). Exact either way.
+  /// without the tree (2-3x fewer instructions; for the 152-triangle horse 0.85 MB and ~15 ms
+  /// to build on one core, built in parallel; docs/shapes.md "Candidate grid"). Exact either
+  /// way.
   bool candidate_grid = true;
   /// Coarser grid levels beyond the fine one, out to 1.5 and 3 bounding radii (with
   /// candidate_grid). Range [0, 2]; default 0. They halve the instructions of far queries
