@@ -151,8 +151,8 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   j["units"] = {{"length", "m"}, {"angle", "rad"}, {"orientation", "quaternion [w, x, y, z]"}};
   j["input"] = {{"points", est.points}, {"kept_points", est.kept_points}};
 
-  // The particles are written below straight from sr.particles (one line each): building 20 000
-  // json objects and dumping them took ~0.12 s, a quarter of a horse run of `ugrasp estimate`.
+  // The particles are written below straight from sr.particles (one line each): building 18 000
+  // json objects and dumping them took ~0.1 s of a 0.6 s horse run of `ugrasp estimate`.
   j["particles"] = json::array();
 
   json best = pose(sr.best.pose);
