@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <unordered_map>
 
 #include "spatial_hash.hpp"
+#include "ugrasp/core/parallel.hpp"
 
 namespace ugrasp::estimate {
 namespace {
@@ -70,7 +72,8 @@ double continuous_residual(const Quat& a, const Quat& b, const Symmetry& sym) {
 std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
                                                 const std::vector<std::uint64_t>& group,
                                                 const PoseBallMetric& metric, double link_t,
-                                                double link_r, std::size_t exact) {
+                                                double link_r, std::size_t exact,
+                                                unsigned threads) {
   const std::size_t n = poses.size();
   std::vector<Vec3> positions(n);
   std::vector<RotationKey> keys(n);
@@ -85,34 +88,73 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
     return (positions[j] - positions[i]).squaredNorm() <= link_t2 &&
            metric.close(keys[i], keys[j], cos_link);
   };
-  std::unordered_map<std::uint64_t, std::uint32_t> first_of_group;
   DisjointSets sets(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto self = static_cast<std::uint32_t>(i);
-    if (i < exact) {
-      first_of_group.emplace(group[i], self);
-    } else {
-      const auto it = first_of_group.find(group[i]);
-      if (it != first_of_group.end() && linked(i, it->second)) {
-        sets.unite(self, it->second);
-        continue;
+  // The heaviest `exact`: the components of their graph, each filled from its smallest index
+  // (its label, as union by smaller root would give). A particle leaves the cell lists once
+  // reached, so each scan sees only the ones not yet reached (the set is dense: a scan over all
+  // earlier neighbours per particle, most already joined, had cost ~6 times more).
+  const std::size_t heavy = std::min(exact, n);
+  {
+    constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> alive(index.entries()), alive_end(index.entries(), kUnset);
+    for (std::size_t k = 0; k < alive.size(); ++k) alive[k] = index.id(k);
+    std::vector<char> reached(heavy, 0);
+    std::vector<std::uint32_t> queue;
+    for (std::size_t s = 0; s < heavy; ++s) {
+      if (reached[s]) continue;
+      const auto label = static_cast<std::uint32_t>(s);
+      reached[s] = 1;
+      queue.assign(1, label);
+      for (std::size_t head = 0; head < queue.size(); ++head) {
+        const std::uint32_t u = queue[head];
+        index.for_each_range_near(u, [&](std::uint32_t b, std::uint32_t e) {
+          std::uint32_t& end = alive_end[b];
+          if (end == kUnset)  // the heavy ones: a prefix (increasing index within a cell)
+            end = static_cast<std::uint32_t>(std::lower_bound(alive.begin() + b, alive.begin() + e,
+                                                              static_cast<std::uint32_t>(heavy)) -
+                                             alive.begin());
+          for (std::uint32_t k = b; k < end;) {
+            const std::uint32_t j = alive[k];
+            if (!reached[j]) {
+              if (!linked(u, j)) {
+                ++k;
+                continue;
+              }
+              reached[j] = 1;
+              sets.parent[j] = label;
+              queue.push_back(j);
+            }
+            alive[k] = alive[--end];  // reached (now or by another cell's copy): drop it
+          }
+        });
       }
     }
-    const std::uint32_t limit = static_cast<std::uint32_t>(std::min(i, exact));
+  }
+  // Each lighter one joins the component of the first of its group (same ball of V_N, same
+  // fold element) if linked to it, else of the first heavy one linked to it in hash order, else
+  // stays alone. The heavy ones point at their labels, which are roots, and no lighter one links
+  // to another: each is settled on its own, in parallel, writing only its own entry.
+  std::unordered_map<std::uint64_t, std::uint32_t> first_of_group;
+  for (std::size_t i = 0; i < heavy; ++i)
+    first_of_group.emplace(group[i], static_cast<std::uint32_t>(i));
+  parallel_for(n - heavy, threads, [&](std::size_t r) {
+    const std::size_t i = heavy + r;
+    const auto it = first_of_group.find(group[i]);
+    if (it != first_of_group.end() && linked(i, it->second)) {
+      sets.parent[i] = sets.parent[it->second];
+      return;
+    }
     bool attached = false;
-    std::uint32_t root = self;
     index.for_each_range_near(i, [&](std::uint32_t b, std::uint32_t e) {
-      for (std::uint32_t k = b; k < e && !(attached && i >= exact); ++k) {
+      for (std::uint32_t k = b; k < e && !attached; ++k) {
         const std::uint32_t j = index.id(k);
-        if (j >= limit) break;  // increasing index within a cell
-        if (sets.find(j) == root) continue;
+        if (j >= heavy) break;  // increasing index within a cell
         if (!linked(i, j)) continue;
-        sets.unite(self, j);
-        root = sets.find(self);
+        sets.parent[i] = sets.parent[j];
         attached = true;
       }
     });
-  }
+  });
   std::vector<std::uint32_t> out(n);
   for (std::size_t i = 0; i < n; ++i) out[i] = sets.find(static_cast<std::uint32_t>(i));
   return out;
@@ -295,9 +337,9 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
   }
 
   // 2. Neighbourhood graph on the folded poses: its components are the modes modulo symmetry.
-  const std::vector<std::uint32_t> component =
-      connected_components(folded, group, metric, params.link_radius * final_radius.translation,
-                           params.link_radius * final_radius.rotation, params.max_linked_particles);
+  const std::vector<std::uint32_t> component = connected_components(
+      folded, group, metric, params.link_radius * final_radius.translation,
+      params.link_radius * final_radius.rotation, params.max_linked_particles, params.threads);
 
   // 3. Clusters = (mode, symmetry element) groups: the twins of a mode are the particles it
   // received from the other elements' sectors.

@@ -229,6 +229,60 @@ TEST(ParticleAnalysis, SphereIgnoresOrientation) {
   EXPECT_NE(an.readiness.reason.find("orientation not constrained"), std::string::npos);
 }
 
+// The modes are the components of the neighbourhood graph: a chain linked only link by link is
+// one mode, each blob is one (its lighter particles attach to its heavy ones), a particle far
+// from all others is alone; the partition does not depend on the thread count.
+TEST(ParticleAnalysis, ModesAreTheGraphComponentsForAnyThreadCount) {
+  Rng rng(9);
+  std::vector<Particle> particles;
+  std::vector<int> truth;  // expected mode of each particle
+  auto add = [&](const Pose& pose, double weight, std::uint32_t ball, int mode) {
+    Particle p;
+    p.pose = pose;
+    p.weight = weight;
+    p.ball = ball;
+    particles.push_back(p);
+    truth.push_back(mode);
+  };
+  // Link distance: 4 x (1 cm, 0.1 rad). A chain of 30 heavy particles 3 cm apart.
+  for (int k = 0; k < 30; ++k) add(Pose(Quat::Identity(), Vec3(1.0 + 0.03 * k, 0, 0)), 10.0, 0, 0);
+  // Three blobs of 100 (std 2 mm, 1 deg): 20 heavy, 80 light, in interleaved order.
+  const Vec3 centres[3] = {Vec3(0, 0, 0), Vec3(0, 0.5, 0), Vec3(0, 0, 0.5)};
+  for (int k = 0; k < 100; ++k)
+    for (int b = 0; b < 3; ++b)
+      add(Pose(exp_so3(gaussian(rng, Vec3::Constant(kDeg), Mat3::Identity())),
+               centres[b] + gaussian(rng, Vec3::Constant(0.002), Mat3::Identity())),
+          k < 20 ? 1.0 : 0.1, static_cast<std::uint32_t>(1 + b), 1 + b);
+  // Five light particles far from everything.
+  for (int k = 0; k < 5; ++k)
+    add(Pose(Quat::Identity(), Vec3(-1.0, 0.5 * k, 0)), 0.05, static_cast<std::uint32_t>(9 + k),
+        4 + k);
+  double total = 0.0;
+  for (const Particle& p : particles) total += p.weight;
+  for (Particle& p : particles) p.weight /= total;
+
+  AnalysisParams params;
+  params.max_linked_particles = 90;  // the chain and the blobs' heavy particles
+  std::vector<int> first;
+  for (unsigned threads : {1u, 2u, 3u}) {
+    params.threads = threads;
+    const ParticleAnalysis an =
+        analyze_particles(particles, identity_only(), PoseBallMetric(), {0.01, 0.1}, params);
+    ASSERT_EQ(an.cluster_of.size(), particles.size());
+    ASSERT_EQ(an.clusters.size(), 9u);
+    // Same mode <=> same cluster.
+    for (std::size_t i = 0; i < particles.size(); i += 7)
+      for (std::size_t j = 0; j < particles.size(); ++j)
+        ASSERT_EQ(truth[i] == truth[j], an.cluster_of[i] == an.cluster_of[j]) << i << " " << j;
+    EXPECT_EQ(an.clusters[0].size, 30u);  // the chain: 300 of 342.25 weight units
+    EXPECT_NEAR(an.clusters[0].weight, 300.0 / total, 1e-12);
+    for (int c = 1; c < 4; ++c) EXPECT_EQ(an.clusters[c].size, 100u);
+    for (int c = 4; c < 9; ++c) EXPECT_EQ(an.clusters[c].size, 1u);
+    if (first.empty()) first = an.cluster_of;
+    EXPECT_EQ(an.cluster_of, first) << threads << " threads";
+  }
+}
+
 TEST(ParticleAnalysis, RejectsBadInput) {
   EXPECT_THROW(analyze_particles({}, identity_only(), PoseBallMetric(), {0.01, 0.1}),
                std::invalid_argument);

@@ -64,7 +64,9 @@ PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint
   out.kept_points = likelihood.kept_count();
   out.series = scaling_series(likelihood, options.series, progress);
   const double t0 = monotonic_seconds();
-  out.analysis = analyze_particles(out.series, shape.symmetry(), options.analysis);
+  AnalysisParams analysis = options.analysis;
+  if (analysis.threads == 0) analysis.threads = options.series.threads;
+  out.analysis = analyze_particles(out.series, shape.symmetry(), analysis);
   out.analysis_seconds = monotonic_seconds() - t0;
   return out;
 }

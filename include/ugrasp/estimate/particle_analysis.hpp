@@ -81,6 +81,10 @@ struct AnalysisParams {
   /// (single linkage over n particles is O(n²) when the set is dense: a 20 000-particle set
   /// took 3 s). Range >= 1; default 3000.
   std::size_t max_linked_particles = 3000;
+  /// Threads for attaching the lighter particles to the modes (0 = hardware concurrency;
+  /// estimate_pose passes ScalingSeriesParams::threads when this is 0). The result does not
+  /// depend on it.
+  unsigned threads = 0;
   /// An orientation principal axis within this angle (rad) of the continuous symmetry axis is
   /// discarded. Range (0, π/2]; default 20°.
   double symmetry_axis_tolerance = 20.0 * kPi / 180.0;
