@@ -33,8 +33,10 @@ class TranslationHash {
     std::iota(order_.begin(), order_.end(), 0u);
     std::stable_sort(order_.begin(), order_.end(),
                      [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+    std::size_t cells = 0;  // distinct keys: dense sets have far fewer cells than points
+    for (std::size_t k = 0; k < n; ++k) cells += k == 0 || keys[order_[k]] != keys[order_[k - 1]];
     std::size_t capacity = 16;
-    while (capacity < 2 * n) capacity <<= 1;
+    while (capacity < 2 * cells) capacity <<= 1;
     mask_ = capacity - 1;
     table_.assign(capacity, Slot{});
     for (std::size_t b = 0; b < n;) {
