@@ -43,8 +43,12 @@ Rng prune_stream(const Rng& root, int iteration) {
 struct NeighbourList {
   std::vector<double> x, y, z, k0, k1, k2, k3;
   std::vector<std::uint32_t> mask;
-  void clear() {
-    for (auto* v : {&x, &y, &z, &k0, &k1, &k2, &k3}) v->clear();
+  std::size_t size = 0;
+  // Room for `n` entries (stores then need no capacity checks).
+  void reset(std::size_t n) {
+    size = 0;
+    if (x.size() < n)
+      for (auto* v : {&x, &y, &z, &k0, &k1, &k2, &k3}) v->resize(std::max(n, 2 * v->size()));
   }
 };
 
@@ -150,7 +154,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
   std::vector<std::uint32_t> kept(n, 0), made(n, 0);
   parallel_for(n, threads, [&](std::size_t i) {
     thread_local NeighbourList list;
-    list.clear();
+    list.reset(0);
     const Vec3 pi = positions[i] - origin;
     const float cx = static_cast<float>(pi.x()), cy = static_cast<float>(pi.y()),
                 cz = static_cast<float>(pi.z());
@@ -165,15 +169,21 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
       list.mask.resize(stop - b);
       near_mask<kFold>(soa, b, stop, cx, cy, cz, c, near2, cos_near, list.mask.data());
       const std::uint32_t* mask = list.mask.data();
+      if (list.x.size() < list.size + (stop - b)) {  // room for every entry of this cell
+        const std::size_t kept_size = list.size;
+        list.reset(kept_size + (stop - b));
+        list.size = kept_size;
+      }
       const auto add = [&](std::uint32_t k) {
         const std::uint32_t j = sidx[k];
-        list.x.push_back(positions[j].x());
-        list.y.push_back(positions[j].y());
-        list.z.push_back(positions[j].z());
-        list.k0.push_back(keys[j].v[0]);
-        list.k1.push_back(keys[j].v[1]);
-        list.k2.push_back(keys[j].v[2]);
-        list.k3.push_back(keys[j].v[3]);
+        const std::size_t at = list.size++;
+        list.x[at] = positions[j].x();
+        list.y[at] = positions[j].y();
+        list.z[at] = positions[j].z();
+        list.k0[at] = keys[j].v[0];
+        list.k1[at] = keys[j].v[1];
+        list.k2[at] = keys[j].v[2];
+        list.k3[at] = keys[j].v[3];
       };
       // Few entries pass the filter: skip blocks of 8 zero flags with one test.
       std::uint32_t k = b;
@@ -186,7 +196,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
       for (; k < stop; ++k)
         if (mask[k - b]) add(k);
     });
-    const std::size_t len = list.x.size();
+    const std::size_t len = list.size;
 
     Rng rng = stream_root.stream(i);
     std::uint32_t count = 0, tries = 0;
