@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "command.hpp"
 #include "ugrasp/core/error.hpp"
@@ -17,6 +20,14 @@ std::vector<CommandInfo>& command_registry() {
 
 int main(int argc, char** argv) {
   using namespace ugrasp::cli;
+#if defined(__GLIBC__)
+  // A short-lived process: glibc serves even multi-MB blocks from its heap and keeps what is
+  // freed, instead of mapping fresh zeroed pages for each block and returning them (the
+  // estimate frees and allocates buffers of 0.1-1.5 MB every iteration). A page fault costs
+  // ~10 us on the VMs this was measured on (docs/cli.md "Memory").
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   CLI::App app{"ugrasp: grasp planning robust to the object's pose uncertainty"};
   app.set_version_flag("--version", std::string("ugrasp ") + ugrasp::kVersion);
   // At most one sub-command; none is reported below. (require_subcommand(1) would answer an
