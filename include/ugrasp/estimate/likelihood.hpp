@@ -237,14 +237,17 @@ class PointCloudLikelihood {
       f(i, term(i, rt * (points_[i] - pose.translation), view_obj, rt, info_obj));
   }
 
-  // The terms in cloud order, +∞ for points that are surely trimmed: points are queried in
-  // increasing order of the lower bound e_i ≥ min_information·d(q_i, box)² (capped by the
-  // unexplained potential, which a found = false point costs), and the rest are skipped once
-  // kept_count() exact terms lie strictly below the next bound. A skipped term exceeds kept_
-  // others, so it is among the trimmed, and held_back_sum() treats +∞ exactly as it would the
-  // true value (it enters the held array on arrival and stays): the sum is bit-identical.
+  // The terms in cloud order, +∞ for points that are surely trimmed: in increasing order of the
+  // lower bound e_i ≥ min_information·d(q_i, box)² (capped by the unexplained potential, which a
+  // found = false point costs), points are queried until kept_count() exact terms lie strictly
+  // below the next bound; the rest are skipped. A skipped term exceeds kept_ others, so it is
+  // among the trimmed, and held_back_sum() treats +∞ exactly as it would the true value (it
+  // enters the held array on arrival and stays): the sum is bit-identical. No skip can happen
+  // before kept_ terms are exact, so only the m − kept_ largest bounds (by bound, then index)
+  // need an order: the others are queried first, in cloud order, without sorting.
   void bounded_terms(const Pose& pose, std::vector<double>& terms) const {
     const std::size_t m = points_.size();
+    const std::size_t late = m - kept_;  // 1..kHeldBack here
     const Mat3 rt = pose.matrix().transpose();
     const Vec3 view_obj = rt * (viewpoint_ - pose.translation);
     Mat3 info_obj = Mat3::Zero();
@@ -253,41 +256,61 @@ class PointCloudLikelihood {
     BoundScratch& s = scratch;
     s.q.resize(m);
     s.bound.resize(m);
-    s.order.resize(m);
-    s.smallest.resize(kept_);
     terms.assign(m, std::numeric_limits<double>::infinity());
+    // top[0, n_top): the `late` largest bounds so far, ascending by (bound, index).
+    std::array<std::uint32_t, kHeldBack> top{};
+    std::size_t n_top = 0;
+    const auto before = [&s](std::uint32_t a, std::uint32_t b) {
+      return s.bound[a] < s.bound[b] || (s.bound[a] == s.bound[b] && a < b);
+    };
     for (std::size_t i = 0; i < m; ++i) {
       s.q[i] = rt * (points_[i] - pose.translation);
-      const double d = std::max(0.0, box_.exteriorDistance(s.q[i]) - box_slack_);
-      const double b = std::min(d * d * min_information_, unexplained_potential_);
-      s.bound[i] = b;
-      // Insertion by (bound, index): the clouds of the paper's regime have 8–25 points.
-      std::size_t j = i;
-      for (; j > 0 && s.bound[s.order[j - 1]] > b; --j) s.order[j] = s.order[j - 1];
-      s.order[j] = static_cast<std::uint32_t>(i);
+      // Distance to the box, branch-free (the same value as AlignedBox::exteriorDistance).
+      const Vec3 out = (box_.min() - s.q[i]).cwiseMax(s.q[i] - box_.max()).cwiseMax(0.0);
+      const double d = std::max(0.0, std::sqrt(out.squaredNorm()) - box_slack_);
+      s.bound[i] = std::min(d * d * min_information_, unexplained_potential_);
+      const auto k = static_cast<std::uint32_t>(i);
+      if (n_top < late) {  // append, then move down to its place
+        std::size_t j = n_top++;
+        for (top[j] = k; j > 0 && before(top[j], top[j - 1]); --j) std::swap(top[j], top[j - 1]);
+      } else if (before(top[0], k)) {  // displace the smallest of the top, then move it up
+        top[0] = k;
+        for (std::size_t j = 0; j + 1 < n_top && before(top[j + 1], top[j]); ++j)
+          std::swap(top[j], top[j + 1]);
+      }
     }
-    // s.smallest[0, n): the n smallest exact terms so far, ascending (n <= kept_).
+    // The first kept_ (in bound order) are all queried: their largest exact term gates the rest.
+    s.late.assign(m, 0);
+    for (std::size_t j = 0; j < n_top; ++j) s.late[top[j]] = 1;
+    double worst;  // the largest of the kept_ smallest exact terms
+    s.smallest.resize(kept_);
     std::size_t n = 0;
-    for (const std::uint32_t i : s.order) {
-      if (n == kept_ && s.bound[i] > s.smallest[n - 1]) break;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (s.late[i]) continue;
       const double e = term(i, s.q[i], view_obj, rt, info_obj);
       terms[i] = e;
-      if (n < kept_) {
-        ++n;
-      } else if (!(e < s.smallest[n - 1])) {
-        continue;
-      }
-      std::size_t j = n - 1;  // insert e, dropping the largest when full
-      for (; j > 0 && s.smallest[j - 1] > e; --j) s.smallest[j] = s.smallest[j - 1];
-      s.smallest[j] = e;
+      s.smallest[n++] = e;
+    }
+    std::sort(s.smallest.begin(), s.smallest.end());
+    worst = s.smallest[kept_ - 1];
+    for (std::size_t j = 0; j < n_top; ++j) {
+      const std::uint32_t i = top[j];
+      if (s.bound[i] > worst) break;  // this one and the later ones: surely trimmed
+      const double e = term(i, s.q[i], view_obj, rt, info_obj);
+      terms[i] = e;
+      if (!(e < worst)) continue;
+      std::size_t k = kept_ - 1;  // insert e, dropping the largest
+      for (; k > 0 && s.smallest[k - 1] > e; --k) s.smallest[k] = s.smallest[k - 1];
+      s.smallest[k] = e;
+      worst = s.smallest[kept_ - 1];
     }
   }
 
   struct BoundScratch {
     std::vector<Vec3> q;
     std::vector<double> bound;
-    std::vector<std::uint32_t> order;
     std::vector<double> smallest;
+    std::vector<char> late;  // among the m − kept_ largest bounds
   };
 
   const S& shape_;
