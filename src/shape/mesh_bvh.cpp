@@ -573,8 +573,23 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
       int live =
           child_test<kVisible>(nd, qf[0], qf[1], qf[2], vf[0], vf[1], vf[2], margin, threshold, d2);
       if (live != 0) {
-        Entry kids[4];
-        int n = 0;
+        const int first = __builtin_ctz(static_cast<unsigned>(live));
+        live &= live - 1;
+        if (live == 0) {  // one live child (the commonest case): descend
+          code = nd.child[first];
+          continue;
+        }
+        const int second = __builtin_ctz(static_cast<unsigned>(live));
+        live &= live - 1;
+        if (live == 0) {  // two: push the farther (the later one on a tie), descend the nearer
+          const bool swap = d2[second] < d2[first];
+          const int near = swap ? second : first, far = swap ? first : second;
+          stack[sp++] = {nd.child[far], d2[far]};
+          code = nd.child[near];
+          continue;
+        }
+        Entry kids[4] = {{nd.child[first], d2[first]}, {nd.child[second], d2[second]}};
+        int n = 2;
         while (live != 0) {
           const int i = __builtin_ctz(static_cast<unsigned>(live));
           live &= live - 1;
