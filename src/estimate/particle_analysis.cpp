@@ -17,23 +17,6 @@
 namespace ugrasp::estimate {
 namespace {
 
-// Union-find with path halving; deterministic (the smaller root wins).
-struct DisjointSets {
-  std::vector<std::uint32_t> parent;
-  explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b) std::swap(a, b);
-    parent[a] = b;
-  }
-};
-
 // The rotation q·Rk(φ) closest to `ref` over φ (k the unit continuous axis): with
 // m = ref⁻¹q, the w of m·Rk(φ) is m.w cos(φ/2) − (m.vec·k) sin(φ/2), largest in magnitude at
 // φ/2 = atan2(−m.vec·k, m.w) (the same fold as shape/symmetry.hpp).
@@ -88,22 +71,22 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
     return (positions[j] - positions[i]).squaredNorm() <= link_t2 &&
            metric.close(keys[i], keys[j], cos_link);
   };
-  DisjointSets sets(n);
-  // The heaviest `exact`: the components of their graph, each filled from its smallest index
-  // (its label, as union by smaller root would give). A particle leaves the cell lists once
-  // reached, so each scan sees only the ones not yet reached (the set is dense: a scan over all
-  // earlier neighbours per particle, most already joined, had cost ~6 times more).
+  // mode[i]: the smallest index of i's component (the label of its mode).
+  constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> mode(n, kUnset);
+  // The heaviest `exact`: the components of their graph, each filled from its smallest index.
+  // A particle leaves the cell lists once reached, so each scan sees only the ones not yet
+  // reached (the set is dense: a scan over all earlier neighbours per particle, most already
+  // joined, had cost ~6 times more).
   const std::size_t heavy = std::min(exact, n);
   {
-    constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
     std::vector<std::uint32_t> alive(index.entries()), alive_end(index.entries(), kUnset);
     for (std::size_t k = 0; k < alive.size(); ++k) alive[k] = index.id(k);
-    std::vector<char> reached(heavy, 0);
     std::vector<std::uint32_t> queue;
     for (std::size_t s = 0; s < heavy; ++s) {
-      if (reached[s]) continue;
+      if (mode[s] != kUnset) continue;
       const auto label = static_cast<std::uint32_t>(s);
-      reached[s] = 1;
+      mode[s] = label;
       queue.assign(1, label);
       for (std::size_t head = 0; head < queue.size(); ++head) {
         const std::uint32_t u = queue[head];
@@ -115,13 +98,12 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
                                              alive.begin());
           for (std::uint32_t k = b; k < end;) {
             const std::uint32_t j = alive[k];
-            if (!reached[j]) {
+            if (mode[j] == kUnset) {
               if (!linked(u, j)) {
                 ++k;
                 continue;
               }
-              reached[j] = 1;
-              sets.parent[j] = label;
+              mode[j] = label;
               queue.push_back(j);
             }
             alive[k] = alive[--end];  // reached (now or by another cell's copy): drop it
@@ -132,16 +114,17 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
   }
   // Each lighter one joins the component of the first of its group (same ball of V_N, same
   // fold element) if linked to it, else of the first heavy one linked to it in hash order, else
-  // stays alone. The heavy ones point at their labels, which are roots, and no lighter one links
-  // to another: each is settled on its own, in parallel, writing only its own entry.
+  // stays alone. No lighter one links to another: each is settled on its own, in parallel,
+  // writing only its own entry.
   std::unordered_map<std::uint64_t, std::uint32_t> first_of_group;
   for (std::size_t i = 0; i < heavy; ++i)
     first_of_group.emplace(group[i], static_cast<std::uint32_t>(i));
   parallel_for(n - heavy, threads, [&](std::size_t r) {
     const std::size_t i = heavy + r;
     const auto it = first_of_group.find(group[i]);
+    mode[i] = static_cast<std::uint32_t>(i);
     if (it != first_of_group.end() && linked(i, it->second)) {
-      sets.parent[i] = sets.parent[it->second];
+      mode[i] = mode[it->second];
       return;
     }
     bool attached = false;
@@ -150,14 +133,12 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
         const std::uint32_t j = index.id(k);
         if (j >= heavy) break;  // increasing index within a cell
         if (!linked(i, j)) continue;
-        sets.parent[i] = sets.parent[j];
+        mode[i] = mode[j];
         attached = true;
       }
     });
   });
-  std::vector<std::uint32_t> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = sets.find(static_cast<std::uint32_t>(i));
-  return out;
+  return mode;
 }
 
 // The discrete symmetry element s (index into sym.rotations) for which q·S_s, folded about the

@@ -43,10 +43,9 @@ Rng prune_stream(const Rng& root, int iteration) {
 struct NeighbourList {
   std::vector<double> x, y, z, k0, k1, k2, k3;
   std::vector<std::uint32_t> mask;
-  std::size_t size = 0;
-  // Room for `n` entries (stores then need no capacity checks).
-  void reset(std::size_t n) {
-    size = 0;
+  std::size_t size = 0;  // entries in use (the arrays are longer: stores need no checks)
+  void make_room(std::size_t extra) {
+    const std::size_t n = size + extra;
     if (x.size() < n)
       for (auto* v : {&x, &y, &z, &k0, &k1, &k2, &k3}) v->resize(std::max(n, 2 * v->size()));
   }
@@ -154,7 +153,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
   std::vector<std::uint32_t> kept(n, 0), made(n, 0);
   parallel_for(n, threads, [&](std::size_t i) {
     thread_local NeighbourList list;
-    list.reset(0);
+    list.size = 0;
     const Vec3 pi = positions[i] - origin;
     const float cx = static_cast<float>(pi.x()), cy = static_cast<float>(pi.y()),
                 cz = static_cast<float>(pi.z());
@@ -169,11 +168,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
       list.mask.resize(stop - b);
       near_mask<kFold>(soa, b, stop, cx, cy, cz, c, near2, cos_near, list.mask.data());
       const std::uint32_t* mask = list.mask.data();
-      if (list.x.size() < list.size + (stop - b)) {  // room for every entry of this cell
-        const std::size_t kept_size = list.size;
-        list.reset(kept_size + (stop - b));
-        list.size = kept_size;
-      }
+      list.make_room(stop - b);  // every entry of this cell may pass
       const auto add = [&](std::uint32_t k) {
         const std::uint32_t j = sidx[k];
         const std::size_t at = list.size++;

@@ -282,7 +282,6 @@ class PointCloudLikelihood {
     // The first kept_ (in bound order) are all queried: their largest exact term gates the rest.
     s.late.assign(m, 0);
     for (std::size_t j = 0; j < n_top; ++j) s.late[top[j]] = 1;
-    double worst;  // the largest of the kept_ smallest exact terms
     s.smallest.resize(kept_);
     std::size_t n = 0;
     for (std::size_t i = 0; i < m; ++i) {
@@ -292,7 +291,7 @@ class PointCloudLikelihood {
       s.smallest[n++] = e;
     }
     std::sort(s.smallest.begin(), s.smallest.end());
-    worst = s.smallest[kept_ - 1];
+    double worst = s.smallest[kept_ - 1];  // the largest of the kept_ smallest exact terms
     for (std::size_t j = 0; j < n_top; ++j) {
       const std::uint32_t i = top[j];
       if (s.bound[i] > worst) break;  // this one and the later ones: surely trimmed
