@@ -12,6 +12,12 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && defined(__SSE2__)
+#include <immintrin.h>
+#define UGRASP_BVH_AVX 1  // AVX kernels, chosen at run time (Bvh::uses_avx)
+#else
+#define UGRASP_BVH_AVX 0
+#endif
 
 #include "ugrasp/core/parallel.hpp"
 
@@ -34,8 +40,143 @@ constexpr double kGridOuterReach[] = {1.5, 3.0};
 constexpr double kGridOuterCellsPerTriangle = 256;  // up to kGridMaxCells
 constexpr int kSweep = 256;       // full SAH sweep up to this many triangles, bins above
 constexpr int kMedianDepth = 40;  // below this depth split at the median: depth stays bounded
-constexpr int kMaxStack = 256;    // >= 3 * (kMedianDepth + 31) + 1 pending children
+constexpr int kMaxStack = 512;    // >= 7 * (kMedianDepth + 31) + 1 pending children
 constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// The 8 lanes of the float filters, three ways with one interface (loads and stores are 32-byte
+// aligned): SseLanes (two SSE registers, the x86-64 baseline), AvxLanes (one AVX register, for
+// CPUs that have it; its functions are compiled for AVX only), ScalarLanes (anything else).
+// Every lane goes through the same float operations in each, and no multiply-add is fused, so
+// all three produce the same bits, candidates and answers.
+struct ScalarLanes {
+  struct V {
+    float x[kLanes];
+  };
+  template <class F>
+  static V map(F f) {
+    V r;
+    for (int i = 0; i < kLanes; ++i) r.x[i] = f(i);
+    return r;
+  }
+  static V load(const float* p) {
+    return map([&](int i) { return p[i]; });
+  }
+  static void store(float* p, const V& a) {
+    for (int i = 0; i < kLanes; ++i) p[i] = a.x[i];
+  }
+  static V set1(float f) {
+    return map([&](int) { return f; });
+  }
+  static V zero() { return set1(0.0f); }
+  static V add(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] + b.x[i]; });
+  }
+  static V sub(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] - b.x[i]; });
+  }
+  static V mul(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] * b.x[i]; });
+  }
+  // As the SSE/AVX instructions: the second operand when either is NaN.
+  static V min(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] < b.x[i] ? a.x[i] : b.x[i]; });
+  }
+  static V max(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] > b.x[i] ? a.x[i] : b.x[i]; });
+  }
+  // Comparisons give 1 or 0 per lane; bit_and / select / mask read them as booleans.
+  static V lt(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] < b.x[i] ? 1.0f : 0.0f; });
+  }
+  static V le(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] <= b.x[i] ? 1.0f : 0.0f; });
+  }
+  static V gt(const V& a, const V& b) { return lt(b, a); }
+  static V ge(const V& a, const V& b) { return le(b, a); }
+  static V bit_and(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] != 0.0f && b.x[i] != 0.0f ? 1.0f : 0.0f; });
+  }
+  static V select(const V& m, const V& a, const V& b) {
+    return map([&](int i) { return m.x[i] != 0.0f ? a.x[i] : b.x[i]; });
+  }
+  static int mask(const V& m) {
+    int r = 0;
+    for (int i = 0; i < kLanes; ++i) r |= (m.x[i] != 0.0f) << i;
+    return r;
+  }
+};
+
+#if defined(__SSE2__)
+struct SseLanes {
+  struct V {
+    __m128 lo, hi;
+  };
+  static V load(const float* p) { return {_mm_load_ps(p), _mm_load_ps(p + 4)}; }
+  static void store(float* p, V a) {
+    _mm_store_ps(p, a.lo);
+    _mm_store_ps(p + 4, a.hi);
+  }
+  static V set1(float f) {
+    const __m128 x = _mm_set1_ps(f);
+    return {x, x};
+  }
+  static V zero() { return {_mm_setzero_ps(), _mm_setzero_ps()}; }
+  static V add(V a, V b) { return {_mm_add_ps(a.lo, b.lo), _mm_add_ps(a.hi, b.hi)}; }
+  static V sub(V a, V b) { return {_mm_sub_ps(a.lo, b.lo), _mm_sub_ps(a.hi, b.hi)}; }
+  static V mul(V a, V b) { return {_mm_mul_ps(a.lo, b.lo), _mm_mul_ps(a.hi, b.hi)}; }
+  static V min(V a, V b) { return {_mm_min_ps(a.lo, b.lo), _mm_min_ps(a.hi, b.hi)}; }
+  static V max(V a, V b) { return {_mm_max_ps(a.lo, b.lo), _mm_max_ps(a.hi, b.hi)}; }
+  static V lt(V a, V b) { return {_mm_cmplt_ps(a.lo, b.lo), _mm_cmplt_ps(a.hi, b.hi)}; }
+  static V le(V a, V b) { return {_mm_cmple_ps(a.lo, b.lo), _mm_cmple_ps(a.hi, b.hi)}; }
+  static V gt(V a, V b) { return {_mm_cmpgt_ps(a.lo, b.lo), _mm_cmpgt_ps(a.hi, b.hi)}; }
+  static V ge(V a, V b) { return {_mm_cmpge_ps(a.lo, b.lo), _mm_cmpge_ps(a.hi, b.hi)}; }
+  static V bit_and(V a, V b) { return {_mm_and_ps(a.lo, b.lo), _mm_and_ps(a.hi, b.hi)}; }
+  static V select(V m, V a, V b) {
+    return {_mm_or_ps(_mm_and_ps(m.lo, a.lo), _mm_andnot_ps(m.lo, b.lo)),
+            _mm_or_ps(_mm_and_ps(m.hi, a.hi), _mm_andnot_ps(m.hi, b.hi))};
+  }
+  static int mask(V m) { return _mm_movemask_ps(m.lo) | _mm_movemask_ps(m.hi) << 4; }
+};
+using BaseLanes = SseLanes;
+#else
+using BaseLanes = ScalarLanes;
+#endif
+
+#if UGRASP_BVH_AVX
+#define UGRASP_AVX __attribute__((target("avx")))
+struct AvxLanes {
+  struct V {
+    __m256 x;
+  };
+  UGRASP_AVX static V load(const float* p) { return {_mm256_load_ps(p)}; }
+  UGRASP_AVX static void store(float* p, V a) { _mm256_store_ps(p, a.x); }
+  UGRASP_AVX static V set1(float f) { return {_mm256_set1_ps(f)}; }
+  UGRASP_AVX static V zero() { return {_mm256_setzero_ps()}; }
+  UGRASP_AVX static V add(V a, V b) { return {_mm256_add_ps(a.x, b.x)}; }
+  UGRASP_AVX static V sub(V a, V b) { return {_mm256_sub_ps(a.x, b.x)}; }
+  UGRASP_AVX static V mul(V a, V b) { return {_mm256_mul_ps(a.x, b.x)}; }
+  UGRASP_AVX static V min(V a, V b) { return {_mm256_min_ps(a.x, b.x)}; }
+  UGRASP_AVX static V max(V a, V b) { return {_mm256_max_ps(a.x, b.x)}; }
+  // The predicates of SSE's cmplt/cmple/cmpgt/cmpge: ordered (false on NaN).
+  UGRASP_AVX static V lt(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_LT_OS)}; }
+  UGRASP_AVX static V le(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_LE_OS)}; }
+  UGRASP_AVX static V gt(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_GT_OS)}; }
+  UGRASP_AVX static V ge(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_GE_OS)}; }
+  UGRASP_AVX static V bit_and(V a, V b) { return {_mm256_and_ps(a.x, b.x)}; }
+  UGRASP_AVX static V select(V m, V a, V b) { return {_mm256_blendv_ps(b.x, a.x, m.x)}; }
+  UGRASP_AVX static int mask(V m) { return _mm256_movemask_ps(m.x); }
+};
+#undef UGRASP_AVX
+#endif
+
+bool cpu_has_avx() {
+#if UGRASP_BVH_AVX
+  static const bool has = __builtin_cpu_supports("avx");
+  return has;
+#else
+  return false;
+#endif
+}
 
 float round_down(double x) {
   float f = static_cast<float>(x);
@@ -125,17 +266,17 @@ struct BvhBuilder {
     }
   }
 
-  // Packs binary leaf b's triangles into a new packet; returns packet * 16 + lane mask.
+  // Packs binary leaf b's triangles into a new packet; returns packet * 256 + lane mask.
   int make_packet(int b) {
     const int p = static_cast<int>(bvh.packets_.size());
     bvh.packets_.emplace_back();
-    bvh.tris_.resize(4 * bvh.packets_.size());
+    bvh.tris_.resize(kLanes * bvh.packets_.size());
     TrianglePacket& pk = bvh.packets_[p];
     std::memset(static_cast<void*>(&pk), 0, sizeof pk);
     for (int lane = 0; lane < bin[b].end - bin[b].begin; ++lane) {
       const int f = order[bin[b].begin + lane];
       const auto& tri = tris[f];
-      BvhTriangle& t = bvh.tris_[4 * p + lane];
+      BvhTriangle& t = bvh.tris_[kLanes * p + lane];
       t.a = vertices[tri[0]];
       t.ab = vertices[tri[1]] - t.a;
       t.ac = vertices[tri[2]] - t.a;
@@ -160,7 +301,7 @@ struct BvhBuilder {
       pk.inv_len2[1][lane] = static_cast<float>(1.0 / t.ac2);
       pk.inv_len2[2][lane] = static_cast<float>(1.0 / (t.ac - t.ab).squaredNorm());
     }
-    return p * 16 + ((1 << (bin[b].end - bin[b].begin)) - 1);
+    return p * 256 + ((1 << (bin[b].end - bin[b].begin)) - 1);
   }
 
   // Binary tree over order[begin, end); returns its index in `bin`.
@@ -269,13 +410,13 @@ struct BvhBuilder {
   }
 
   void clear_node(int node) {
-    BvhNode4& nd = bvh.nodes_[node];
+    BvhNode8& nd = bvh.nodes_[node];
     for (int a = 0; a < 3; ++a)
-      for (int i = 0; i < 4; ++i) {
+      for (int i = 0; i < kLanes; ++i) {
         nd.lo[a][i] = nd.hi[a][i] = FLT_MAX;  // unreachable: the distance overflows to +inf
         nd.nlo[a][i] = nd.nhi[a][i] = nd.centre[a][i] = 0.0f;
       }
-    for (int i = 0; i < 4; ++i) nd.slack[i] = 0.0f, nd.child[i] = Bvh::kEmpty;
+    for (int i = 0; i < kLanes; ++i) nd.slack[i] = 0.0f, nd.child[i] = Bvh::kEmpty;
   }
 
   // Fills slot `slot` of `node` with binary node `b`'s box and normal bounds (the child code is
@@ -287,7 +428,7 @@ struct BvhBuilder {
       nlo = nlo.cwiseMin(normals[order[i]]);
       nhi = nhi.cwiseMax(normals[order[i]]);
     }
-    BvhNode4& nd = bvh.nodes_[node];
+    BvhNode8& nd = bvh.nodes_[node];
     Vec3 centre;
     for (int a = 0; a < 3; ++a) {
       nd.lo[a][slot] = round_down(bn.box.min()[a]);
@@ -306,12 +447,14 @@ struct BvhBuilder {
     if (bn.left < 0) nd.child[slot] = ~make_packet(b);
   }
 
-  // Collapses binary inner node b (and its descendants) into 4-wide nodes; returns the index.
+  // Collapses binary inner node b (and its descendants) into 8-wide nodes; returns the index.
   int emit(int b, int depth) {
     bvh.depth_ = std::max(bvh.depth_, depth);
-    std::array<int, 4> kids{bin[b].left, bin[b].right, -1, -1};
+    std::array<int, kLanes> kids{};
+    kids[0] = bin[b].left;
+    kids[1] = bin[b].right;
     int n = 2;
-    while (n < 4) {  // open the inner child with the largest surface area
+    while (n < kLanes) {  // open the inner child with the largest surface area
       int pick = -1;
       double area = -1.0;
       for (int i = 0; i < n; ++i)
@@ -337,9 +480,12 @@ struct BvhBuilder {
 };
 
 void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
-                const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels) {
-  BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, 4), {}, {}, {}, {}};
+                const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels,
+                bool wide_simd) {
+  BvhBuilder builder{*this, vertices, tris, normals, std::clamp(leaf_size, 1, kLanes),
+                     {},    {},       {},   {}};
   builder.run();
+  avx_ = wide_simd && cpu_has_avx();
   grid_.clear();
   entries_.clear();
   if (grid)
@@ -347,160 +493,124 @@ void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMes
 }
 
 MeshHit Bvh::closest(const Vec3& q) const {
-  if (!grid_.empty()) return grid_query<false>(q, Vec3::Zero());
-  return query<false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1, Vec3::Zero());
+#if UGRASP_BVH_AVX
+  if (avx_) return closest_avx(q);
+#endif
+  if (!grid_.empty()) return grid_query<BaseLanes, false>(q, Vec3::Zero());
+  return query<BaseLanes, false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1,
+                                 Vec3::Zero());
 }
 
 MeshHit Bvh::closest_visible(const Vec3& q, const Vec3& viewpoint) const {
-  if (!grid_.empty()) return grid_query<true>(q, viewpoint);
-  return query<true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1, Vec3::Zero());
+#if UGRASP_BVH_AVX
+  if (avx_) return closest_visible_avx(q, viewpoint);
+#endif
+  if (!grid_.empty()) return grid_query<BaseLanes, true>(q, viewpoint);
+  return query<BaseLanes, true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1,
+                                Vec3::Zero());
 }
 
-// Distance lower bounds (squared, float) to the four children of nd, and the bit mask of those
+#if UGRASP_BVH_AVX
+// Everything the AVX queries call is inlined into these two (flatten), so it is compiled for AVX
+// here and nowhere else: the rest of the library keeps the baseline instruction set.
+__attribute__((target("avx"), flatten)) MeshHit Bvh::closest_avx(const Vec3& q) const {
+  if (!grid_.empty()) return grid_query<AvxLanes, false>(q, Vec3::Zero());
+  return query<AvxLanes, false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1,
+                                Vec3::Zero());
+}
+__attribute__((target("avx"), flatten)) MeshHit Bvh::closest_visible_avx(
+    const Vec3& q, const Vec3& viewpoint) const {
+  if (!grid_.empty()) return grid_query<AvxLanes, true>(q, viewpoint);
+  return query<AvxLanes, true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1,
+                               Vec3::Zero());
+}
+#else
+MeshHit Bvh::closest_avx(const Vec3& q) const { return closest(q); }
+MeshHit Bvh::closest_visible_avx(const Vec3& q, const Vec3& v) const {
+  return closest_visible(q, v);
+}
+#endif
+
+// Distance lower bounds (squared, float) to the eight children of nd, and the bit mask of those
 // below `threshold` and (kVisible) not proven back-facing: max over normals in the child's box of
 // n . (v - centre), plus the plane slack, bounds n_t . (v - a_t) for every triangle t below.
-template <bool kVisible>
-inline int child_test(const BvhNode4& nd, float qx, float qy, float qz, float vx, float vy,
-                      float vz, float margin, float threshold, float* d2) {
-#if defined(__SSE2__)
-  const __m128 zero = _mm_setzero_ps();
-  const __m128 px = _mm_set1_ps(qx), py = _mm_set1_ps(qy), pz = _mm_set1_ps(qz);
-  const __m128 dx = _mm_max_ps(
-      _mm_max_ps(_mm_sub_ps(_mm_load_ps(nd.lo[0]), px), _mm_sub_ps(px, _mm_load_ps(nd.hi[0]))),
-      zero);
-  const __m128 dy = _mm_max_ps(
-      _mm_max_ps(_mm_sub_ps(_mm_load_ps(nd.lo[1]), py), _mm_sub_ps(py, _mm_load_ps(nd.hi[1]))),
-      zero);
-  const __m128 dz = _mm_max_ps(
-      _mm_max_ps(_mm_sub_ps(_mm_load_ps(nd.lo[2]), pz), _mm_sub_ps(pz, _mm_load_ps(nd.hi[2]))),
-      zero);
-  const __m128 dist2 =
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-  _mm_store_ps(d2, dist2);
-  int live = _mm_movemask_ps(_mm_cmplt_ps(dist2, _mm_set1_ps(threshold)));
+template <class L, bool kVisible>
+inline int child_test(const BvhNode8& nd, const float* q, const float* v, float margin,
+                      float threshold, float* d2) {
+  using V = typename L::V;
+  const V zero = L::zero();
+  V dist2 = zero;
+  for (int a = 0; a < 3; ++a) {
+    const V p = L::set1(q[a]);
+    const V d = L::max(L::max(L::sub(L::load(nd.lo[a]), p), L::sub(p, L::load(nd.hi[a]))), zero);
+    dist2 = L::add(dist2, L::mul(d, d));
+  }
+  L::store(d2, dist2);
+  int live = L::mask(L::lt(dist2, L::set1(threshold)));
   if constexpr (kVisible) {
-    const __m128 wx = _mm_sub_ps(_mm_set1_ps(vx), _mm_load_ps(nd.centre[0]));
-    const __m128 wy = _mm_sub_ps(_mm_set1_ps(vy), _mm_load_ps(nd.centre[1]));
-    const __m128 wz = _mm_sub_ps(_mm_set1_ps(vz), _mm_load_ps(nd.centre[2]));
-    const __m128 rx =
-        _mm_max_ps(_mm_mul_ps(_mm_load_ps(nd.nlo[0]), wx), _mm_mul_ps(_mm_load_ps(nd.nhi[0]), wx));
-    const __m128 ry =
-        _mm_max_ps(_mm_mul_ps(_mm_load_ps(nd.nlo[1]), wy), _mm_mul_ps(_mm_load_ps(nd.nhi[1]), wy));
-    const __m128 rz =
-        _mm_max_ps(_mm_mul_ps(_mm_load_ps(nd.nlo[2]), wz), _mm_mul_ps(_mm_load_ps(nd.nhi[2]), wz));
-    const __m128 reach = _mm_add_ps(_mm_add_ps(_mm_add_ps(rx, ry), rz), _mm_load_ps(nd.slack));
-    live &= ~_mm_movemask_ps(_mm_cmplt_ps(reach, _mm_set1_ps(-margin)));
-  }
-  return live;
-#else
-  int live = 0;
-  for (int i = 0; i < 4; ++i) {
-    const float dx = std::max(std::max(nd.lo[0][i] - qx, qx - nd.hi[0][i]), 0.0f);
-    const float dy = std::max(std::max(nd.lo[1][i] - qy, qy - nd.hi[1][i]), 0.0f);
-    const float dz = std::max(std::max(nd.lo[2][i] - qz, qz - nd.hi[2][i]), 0.0f);
-    d2[i] = dx * dx + dy * dy + dz * dz;
-    bool keep = d2[i] < threshold;
-    if constexpr (kVisible) {
-      const float wx = vx - nd.centre[0][i], wy = vy - nd.centre[1][i], wz = vz - nd.centre[2][i];
-      const float reach = std::max(nd.nlo[0][i] * wx, nd.nhi[0][i] * wx) +
-                          std::max(nd.nlo[1][i] * wy, nd.nhi[1][i] * wy) +
-                          std::max(nd.nlo[2][i] * wz, nd.nhi[2][i] * wz) + nd.slack[i];
-      keep = keep && !(reach < -margin);
+    V reach = L::load(nd.slack);
+    for (int a = 0; a < 3; ++a) {
+      const V w = L::sub(L::set1(v[a]), L::load(nd.centre[a]));
+      reach = L::add(reach, L::max(L::mul(L::load(nd.nlo[a]), w), L::mul(L::load(nd.nhi[a]), w)));
     }
-    live |= keep ? 1 << i : 0;
+    live &= ~L::mask(L::lt(reach, L::set1(-margin)));
   }
   return live;
-#endif
 }
 
-// Squared distances (float) from q to the packet's 4 triangles, and the bit mask of the lanes
+// Squared distances (float) from q to the packet's 8 triangles, and the bit mask of the lanes
 // that hold a triangle, are below `threshold`, and (kVisible) may face v (n . (v - a) > -margin;
 // `surely_visible` gets those with n . (v - a) > margin). Branch-free: the distance is the plane's
 // when q projects inside (barycentric s, t >= 0, s + t <= 1), otherwise the smallest of the three
 // clamped segment distances. A projection misclassified within rounding of an edge changes the
 // result by about that rounding only (|grad s| = 1 / height, so the error in s times the height
 // is ~ float epsilon * |q - a|), since the two formulas agree on the edge.
-template <bool kVisible>
+template <class L, bool kVisible>
 inline int packet_test(const TrianglePacket& p, int valid, const float* q, const float* v,
                        float margin, float threshold, float* d2, int* surely_visible) {
-#if defined(__SSE2__)
-  auto ld = [](const float* x) { return _mm_load_ps(x); };
-  auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
-    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
+  using V = typename L::V;
+  const auto dot = [](V ax, V ay, V az, V bx, V by, V bz) {
+    return L::add(L::add(L::mul(ax, bx), L::mul(ay, by)), L::mul(az, bz));
   };
-  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  const V zero = L::zero(), one = L::set1(1.0f);
+  const V ax = L::load(p.a[0]), ay = L::load(p.a[1]), az = L::load(p.a[2]);
+  const V nx = L::load(p.n[0]), ny = L::load(p.n[1]), nz = L::load(p.n[2]);
   // Visibility first: a packet whose triangles all face away costs no distance computation.
   int facing_mask = valid;
   if constexpr (kVisible) {
-    const __m128 facing =
-        dot(ld(p.n[0]), ld(p.n[1]), ld(p.n[2]), _mm_sub_ps(_mm_set1_ps(v[0]), ld(p.a[0])),
-            _mm_sub_ps(_mm_set1_ps(v[1]), ld(p.a[1])), _mm_sub_ps(_mm_set1_ps(v[2]), ld(p.a[2])));
-    facing_mask &= _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(-margin)));
-    *surely_visible = _mm_movemask_ps(_mm_cmpgt_ps(facing, _mm_set1_ps(margin)));
+    const V facing = dot(nx, ny, nz, L::sub(L::set1(v[0]), ax), L::sub(L::set1(v[1]), ay),
+                         L::sub(L::set1(v[2]), az));
+    facing_mask &= L::mask(L::gt(facing, L::set1(-margin)));
+    *surely_visible = L::mask(L::gt(facing, L::set1(margin)));
     if (facing_mask == 0) return 0;
   } else {
-    *surely_visible = 0xf;
+    *surely_visible = (1 << kLanes) - 1;
   }
-  auto clamp01 = [&](__m128 x) { return _mm_min_ps(_mm_max_ps(x, zero), one); };
-  const __m128 apx = _mm_sub_ps(_mm_set1_ps(q[0]), ld(p.a[0]));
-  const __m128 apy = _mm_sub_ps(_mm_set1_ps(q[1]), ld(p.a[1]));
-  const __m128 apz = _mm_sub_ps(_mm_set1_ps(q[2]), ld(p.a[2]));
-  const __m128 sb = dot(ld(p.g_b[0]), ld(p.g_b[1]), ld(p.g_b[2]), apx, apy, apz);
-  const __m128 sc = dot(ld(p.g_c[0]), ld(p.g_c[1]), ld(p.g_c[2]), apx, apy, apz);
-  const __m128 inside = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(sb, zero), _mm_cmpge_ps(sc, zero)),
-                                   _mm_cmple_ps(_mm_add_ps(sb, sc), one));
-  const __m128 plane = dot(ld(p.n[0]), ld(p.n[1]), ld(p.n[2]), apx, apy, apz);
+  const auto clamp01 = [&](V x) { return L::min(L::max(x, zero), one); };
+  const V apx = L::sub(L::set1(q[0]), ax), apy = L::sub(L::set1(q[1]), ay),
+          apz = L::sub(L::set1(q[2]), az);
+  const V sb = dot(L::load(p.g_b[0]), L::load(p.g_b[1]), L::load(p.g_b[2]), apx, apy, apz);
+  const V sc = dot(L::load(p.g_c[0]), L::load(p.g_c[1]), L::load(p.g_c[2]), apx, apy, apz);
+  const V inside =
+      L::bit_and(L::bit_and(L::ge(sb, zero), L::ge(sc, zero)), L::le(L::add(sb, sc), one));
+  const V plane = dot(nx, ny, nz, apx, apy, apz);
   // Segment e from the point w is measured from: |w - clamp(e . w / |e|^2) e|^2.
-  auto seg2 = [&](__m128 ex, __m128 ey, __m128 ez, __m128 wx, __m128 wy, __m128 wz, __m128 inv) {
-    const __m128 t = clamp01(_mm_mul_ps(dot(ex, ey, ez, wx, wy, wz), inv));
-    const __m128 rx = _mm_sub_ps(wx, _mm_mul_ps(t, ex));
-    const __m128 ry = _mm_sub_ps(wy, _mm_mul_ps(t, ey));
-    const __m128 rz = _mm_sub_ps(wz, _mm_mul_ps(t, ez));
+  const auto seg2 = [&](V ex, V ey, V ez, V wx, V wy, V wz, V inv) {
+    const V t = clamp01(L::mul(dot(ex, ey, ez, wx, wy, wz), inv));
+    const V rx = L::sub(wx, L::mul(t, ex)), ry = L::sub(wy, L::mul(t, ey)),
+            rz = L::sub(wz, L::mul(t, ez));
     return dot(rx, ry, rz, rx, ry, rz);
   };
-  const __m128 abx = ld(p.ab[0]), aby = ld(p.ab[1]), abz = ld(p.ab[2]);
-  const __m128 acx = ld(p.ac[0]), acy = ld(p.ac[1]), acz = ld(p.ac[2]);
-  const __m128 e_ab = seg2(abx, aby, abz, apx, apy, apz, ld(p.inv_len2[0]));
-  const __m128 e_ac = seg2(acx, acy, acz, apx, apy, apz, ld(p.inv_len2[1]));
-  const __m128 e_bc =
-      seg2(_mm_sub_ps(acx, abx), _mm_sub_ps(acy, aby), _mm_sub_ps(acz, abz), _mm_sub_ps(apx, abx),
-           _mm_sub_ps(apy, aby), _mm_sub_ps(apz, abz), ld(p.inv_len2[2]));
-  const __m128 edge = _mm_min_ps(_mm_min_ps(e_ab, e_ac), e_bc);
-  const __m128 dist2 =
-      _mm_or_ps(_mm_and_ps(inside, _mm_mul_ps(plane, plane)), _mm_andnot_ps(inside, edge));
-  _mm_store_ps(d2, dist2);
-  int live = valid & _mm_movemask_ps(_mm_cmplt_ps(dist2, _mm_set1_ps(threshold)));
-  if constexpr (kVisible) live &= facing_mask;
-  return live;
-#else
-  int live = 0;
-  *surely_visible = kVisible ? 0 : 0xf;
-  for (int i = 0; i < 4; ++i) {
-    if (!(valid >> i & 1)) continue;
-    Eigen::Vector3f a, ab, ac, n, gb, gc, qq(q[0], q[1], q[2]), vv(v[0], v[1], v[2]);
-    for (int k = 0; k < 3; ++k) {
-      a[k] = p.a[k][i], ab[k] = p.ab[k][i], ac[k] = p.ac[k][i], n[k] = p.n[k][i];
-      gb[k] = p.g_b[k][i], gc[k] = p.g_c[k][i];
-    }
-    const Eigen::Vector3f ap = qq - a;
-    const float sb = gb.dot(ap), sc = gc.dot(ap), plane = n.dot(ap);
-    auto seg = [](const Eigen::Vector3f& e, const Eigen::Vector3f& w, float inv) {
-      const float t = std::clamp(e.dot(w) * inv, 0.0f, 1.0f);
-      return (w - t * e).squaredNorm();
-    };
-    d2[i] = sb >= 0 && sc >= 0 && sb + sc <= 1
-                ? plane * plane
-                : std::min({seg(ab, ap, p.inv_len2[0][i]), seg(ac, ap, p.inv_len2[1][i]),
-                            seg(ac - ab, ap - ab, p.inv_len2[2][i])});
-    bool keep = d2[i] < threshold;
-    if constexpr (kVisible) {
-      keep = keep && n.dot(vv - a) > -margin;
-      if (n.dot(vv - a) > margin) *surely_visible |= 1 << i;
-    }
-    live |= keep ? 1 << i : 0;
-  }
-  return live;
-#endif
+  const V abx = L::load(p.ab[0]), aby = L::load(p.ab[1]), abz = L::load(p.ab[2]);
+  const V acx = L::load(p.ac[0]), acy = L::load(p.ac[1]), acz = L::load(p.ac[2]);
+  const V e_ab = seg2(abx, aby, abz, apx, apy, apz, L::load(p.inv_len2[0]));
+  const V e_ac = seg2(acx, acy, acz, apx, apy, apz, L::load(p.inv_len2[1]));
+  const V e_bc = seg2(L::sub(acx, abx), L::sub(acy, aby), L::sub(acz, abz), L::sub(apx, abx),
+                      L::sub(apy, aby), L::sub(apz, abz), L::load(p.inv_len2[2]));
+  const V edge = L::min(L::min(e_ab, e_ac), e_bc);
+  const V dist2 = L::select(inside, L::mul(plane, plane), edge);
+  L::store(d2, dist2);
+  return facing_mask & L::mask(L::lt(dist2, L::set1(threshold)));
 }
 
 // Branch and bound, nearest child first, on single-precision distances compared with thresholds
@@ -509,7 +619,7 @@ inline int packet_test(const TrianglePacket& p, int valid, const float* q, const
 // short candidate list and, if it surely faces the viewpoint, lowers the threshold to its float
 // distance + tol; at the end (or when the list fills up) the candidates still under the threshold
 // are measured in double, with the exact visibility test, and the nearest wins (ties: the first).
-template <bool kVisible>
+template <class L, bool kVisible>
 MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int best_tri_in,
                    const Vec3& best_offset_in) const {
   MeshHit hit;
@@ -567,11 +677,10 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
   int sp = 0;
   std::int32_t code = 0;
   for (;;) {
-    alignas(16) float d2[4];
+    alignas(32) float d2[kLanes];
     if (code >= 0) {
-      const BvhNode4& nd = nodes_[code];
-      int live =
-          child_test<kVisible>(nd, qf[0], qf[1], qf[2], vf[0], vf[1], vf[2], margin, threshold, d2);
+      const BvhNode8& nd = nodes_[code];
+      int live = child_test<L, kVisible>(nd, qf, vf, margin, threshold, d2);
       if (live != 0) {
         const int first = __builtin_ctz(static_cast<unsigned>(live));
         live &= live - 1;
@@ -588,7 +697,7 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
           code = nd.child[near];
           continue;
         }
-        Entry kids[4] = {{nd.child[first], d2[first]}, {nd.child[second], d2[second]}};
+        Entry kids[kLanes] = {{nd.child[first], d2[first]}, {nd.child[second], d2[second]}};
         int n = 2;
         while (live != 0) {
           const int i = __builtin_ctz(static_cast<unsigned>(live));
@@ -603,16 +712,16 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
         continue;
       }
     } else {
-      const int packet = (~code) >> 4;
+      const int packet = (~code) >> 8;
       int sure = 0;
-      int live = packet_test<kVisible>(packets_[packet], (~code) & 15, qf, vf, margin, threshold,
-                                       d2, &sure);
+      int live = packet_test<L, kVisible>(packets_[packet], (~code) & 255, qf, vf, margin,
+                                          threshold, d2, &sure);
       float lowest = kInf;
       while (live != 0) {
         const int i = __builtin_ctz(static_cast<unsigned>(live));
         live &= live - 1;
         if (n_cand == kMaxCandidates) resolve();
-        cand[n_cand++] = {4 * packet + i, d2[i]};
+        cand[n_cand++] = {kLanes * packet + i, d2[i]};
         if (sure >> i & 1) lowest = std::min(lowest, d2[i]);
       }
       if (lowest < kInf) threshold = std::min(threshold, threshold_for(std::sqrt(lowest) + tol));
@@ -648,22 +757,22 @@ void Bvh::collect_within(const Vec3& c, double radius,
   while (!stack.empty()) {
     const std::int32_t code = stack.back();
     stack.pop_back();
-    alignas(16) float d2[4];
+    alignas(32) float d2[kLanes];
     if (code >= 0) {
-      int live = child_test<false>(nodes_[code], cf[0], cf[1], cf[2], 0, 0, 0, 0, threshold, d2);
-      for (int i = 0; i < 4; ++i)
+      int live = child_test<BaseLanes, false>(nodes_[code], cf, none, 0.0f, threshold, d2);
+      for (int i = 0; i < kLanes; ++i)
         if (live >> i & 1) stack.push_back(nodes_[code].child[i]);
     } else {
-      const int packet = (~code) >> 4;
+      const int packet = (~code) >> 8;
       int sure = 0;
-      int live =
-          packet_test<false>(packets_[packet], (~code) & 15, cf, none, 0.0f, threshold, d2, &sure);
-      for (int i = 0; i < 4; ++i) {
+      int live = packet_test<BaseLanes, false>(packets_[packet], (~code) & 255, cf, none, 0.0f,
+                                               threshold, d2, &sure);
+      for (int i = 0; i < kLanes; ++i) {
         if (!(live >> i & 1)) continue;
-        const BvhTriangle& t = tris_[4 * packet + i];
+        const BvhTriangle& t = tris_[kLanes * packet + i];
         const Vec3 ap = c - t.a;
         const double d = (ap - closest_offset(t, ap)).norm();
-        if (d <= radius) out.push_back({d, static_cast<std::uint32_t>(4 * packet + i)});
+        if (d <= radius) out.push_back({d, static_cast<std::uint32_t>(kLanes * packet + i)});
       }
     }
   }
@@ -723,7 +832,7 @@ const GridCell* Bvh::grid_cell(const GridLevel& level, const Vec3& q, Vec3* cent
 }
 
 std::size_t Bvh::memory_bytes() const {
-  std::size_t bytes = nodes_.size() * sizeof(BvhNode4) + packets_.size() * sizeof(TrianglePacket) +
+  std::size_t bytes = nodes_.size() * sizeof(BvhNode8) + packets_.size() * sizeof(TrianglePacket) +
                       tris_.size() * sizeof(BvhTriangle) + entries_.size() * sizeof(GridEntry);
   for (const GridLevel& level : grid_) bytes += level.cells.size() * sizeof(GridCell);
   return bytes;
@@ -788,7 +897,7 @@ void Bvh::build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max
         const Vec3 lo = level.origin + level.h * Vec3(x, y, z);
         const Vec3 c = lo + Vec3::Constant(0.5 * level.h);
         if (covered(lo, lo + Vec3::Constant(level.h))) continue;
-        const MeshHit h = query<false>(c, Vec3::Zero(), inf, -1, Vec3::Zero());
+        const MeshHit h = query<BaseLanes, false>(c, Vec3::Zero(), inf, -1, Vec3::Zero());
         const double nearest = (h.surface.point - c).norm();
         if (nearest > max_nearest) continue;  // far from the surface: a coarser level answers
         const double radius = nearest + 2.0 * hd + extra * level.h;
@@ -824,7 +933,7 @@ void Bvh::build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max
 // d(c, t) - |q - c| until that reaches the best distance so far (exact: no later candidate can be
 // nearer); if the list runs out first, the answer is exact when it is within reach - |q - c|, and
 // otherwise the tree resumes from it. No level: the tree.
-template <bool kVisible>
+template <class L, bool kVisible>
 MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
   const double inf = std::numeric_limits<double>::infinity();
   const GridCell* cell = nullptr;
@@ -835,7 +944,7 @@ MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
       level = &l;
       break;
     }
-  if (cell == nullptr) return query<kVisible>(q, viewpoint, inf, -1, Vec3::Zero());
+  if (cell == nullptr) return query<L, kVisible>(q, viewpoint, inf, -1, Vec3::Zero());
   const double dq = (q - c).norm();
   const double unit = level->unit;
   double best2 = inf, best = inf;
@@ -861,7 +970,7 @@ MeshHit Bvh::grid_query(const Vec3& q, const Vec3& viewpoint) const {
       best2 = dd, best = std::sqrt(dd), best_tri = static_cast<int>(entry.tri), best_offset = off;
   }
   if (!done && !(best <= cell->reach - dq))
-    return query<kVisible>(q, viewpoint, best2, best_tri, best_offset);
+    return query<L, kVisible>(q, viewpoint, best2, best_tri, best_offset);
   MeshHit hit;
   hit.surface.found = false;
   if (best_tri >= 0) {

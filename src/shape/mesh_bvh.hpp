@@ -1,10 +1,10 @@
 // Private: the bounding-volume hierarchy behind TriangleMesh's exact point queries.
 //
-// A 4-wide tree of axis-aligned boxes (built as a binary tree with a binned surface-area heuristic,
-// then collapsed to 4 children per node) whose leaves are packets of up to 4 triangles. Both levels
-// are evaluated in single precision, 4 lanes at a time and without branches: a node bounds the
-// distance to its 4 children's boxes (and, for closest-visible queries, proves children
-// back-facing from bounds on their normals); a leaf computes the 4 triangles' distances. All of it
+// An 8-wide tree of axis-aligned boxes (built as a binary tree with a binned surface-area
+// heuristic, then collapsed to 8 children per node) whose leaves are packets of up to 8 triangles.
+// Both levels are evaluated in single precision, 8 lanes at a time and without branches: a node
+// bounds the distance to its 8 children's boxes (and, for closest-visible queries, proves children
+// back-facing from bounds on their normals); a leaf computes the 8 triangles' distances. All of it
 // is only a filter: every float bound is compared with a tolerance larger than its rounding error,
 // and each surviving triangle is measured again in double precision, so the answer is exactly the
 // brute-force one (docs/shapes.md "BVH").
@@ -30,35 +30,40 @@ struct BvhTriangle {
   std::int32_t face;  // index into MeshData::triangles
 };
 
-/// Four triangles, structure of arrays [axis][lane], single precision, for the branch-free
+/// Lanes per SIMD test: a leaf packet holds up to 8 triangles and a node up to 8 children, tested
+/// 8 at a time (one AVX register, or two SSE ones on CPUs without AVX: the same float operations
+/// lane by lane, so both give the same candidates, in the same order).
+inline constexpr int kLanes = 8;
+
+/// Eight triangles, structure of arrays [axis][lane], single precision, for the branch-free
 /// distance filter: corner a, edges ab and ac, unit normal n, the gradients g_b, g_c of the
 /// barycentric coordinates of b and c (so q projects to a + s ab + t ac with s = g_b . (q - a),
 /// t = g_c . (q - a)), and the inverse squared lengths of ab, ac, bc. Unused lanes are zero; the
 /// leaf's child code says which lanes are used.
 struct alignas(64) TrianglePacket {
-  alignas(16) float a[3][4];
-  alignas(16) float ab[3][4];
-  alignas(16) float ac[3][4];
-  alignas(16) float n[3][4];
-  alignas(16) float g_b[3][4];
-  alignas(16) float g_c[3][4];
-  alignas(16) float inv_len2[3][4];  // ab, ac, bc
+  alignas(32) float a[3][kLanes];
+  alignas(32) float ab[3][kLanes];
+  alignas(32) float ac[3][kLanes];
+  alignas(32) float n[3][kLanes];
+  alignas(32) float g_b[3][kLanes];
+  alignas(32) float g_c[3][kLanes];
+  alignas(32) float inv_len2[3][kLanes];  // ab, ac, bc
 };
 
-/// Four children, structure of arrays [axis][child]. An unused slot has a box at FLT_MAX, whose
+/// Eight children, structure of arrays [axis][child]. An unused slot has a box at FLT_MAX, whose
 /// squared distance overflows to +inf, so no query reaches it.
-struct alignas(64) BvhNode4 {
-  alignas(16) float lo[3][4];
-  alignas(16) float hi[3][4];
+struct alignas(64) BvhNode8 {
+  alignas(32) float lo[3][kLanes];
+  alignas(32) float hi[3][kLanes];
   // Bounds of the components of the child's face normals, a centre point (the box centre), and
   // slack >= max_t n_t . (centre - a_t).
-  alignas(16) float nlo[3][4];
-  alignas(16) float nhi[3][4];
-  alignas(16) float centre[3][4];
-  alignas(16) float slack[4];
-  // >= 0: an inner node; < 0 (and != kEmpty): a leaf, ~(packet * 16 + mask of the lanes used);
+  alignas(32) float nlo[3][kLanes];
+  alignas(32) float nhi[3][kLanes];
+  alignas(32) float centre[3][kLanes];
+  alignas(32) float slack[kLanes];
+  // >= 0: an inner node; < 0 (and != kEmpty): a leaf, ~(packet * 256 + mask of the lanes used);
   // kEmpty: no child.
-  std::int32_t child[4];
+  std::int32_t child[kLanes];
 };
 
 /// The candidate grid (small meshes only), in levels: for a cell, the triangles sorted by a lower
@@ -87,11 +92,13 @@ class Bvh {
  public:
   static constexpr std::int32_t kEmpty = std::numeric_limits<std::int32_t>::min();
 
-  /// leaf_size: triangles per leaf, clamped to [1, 4] (a leaf is one packet). grid: also build
-  /// the candidate grid (meshes up to kGridMaxTriangles triangles), with `outer_grid_levels`
-  /// coarser levels (0-2) beyond the fine one.
+  /// leaf_size: triangles per leaf, clamped to [1, kLanes] (a leaf is one packet). grid: also
+  /// build the candidate grid (meshes up to kGridMaxTriangles triangles), with
+  /// `outer_grid_levels` coarser levels (0-2) beyond the fine one. wide_simd: test the 8 lanes
+  /// with one AVX instruction where the CPU has AVX (otherwise, or if false, two SSE ones).
   void build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
-             const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels);
+             const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels,
+             bool wide_simd);
 
   MeshHit closest(const Vec3& q) const;
   /// Over the triangles with n . (v - a) > 0; triangle = -1 and found = false if there is none.
@@ -106,14 +113,20 @@ class Bvh {
   /// Bytes of the tree, the triangles and the grid.
   std::size_t memory_bytes() const;
   int depth() const { return depth_; }
+  /// Whether queries use the AVX kernels.
+  bool uses_avx() const { return avx_; }
 
  private:
   friend struct BvhBuilder;
-  template <bool kVisible>
+  // L: the lane implementation (mesh_bvh.cpp: SSE, AVX or scalar).
+  template <class L, bool kVisible>
   MeshHit query(const Vec3& q, const Vec3& viewpoint, double best2, int best_tri,
                 const Vec3& best_offset) const;
-  template <bool kVisible>
+  template <class L, bool kVisible>
   MeshHit grid_query(const Vec3& q, const Vec3& viewpoint) const;
+  // The AVX instances (compiled for AVX, called only when the CPU has it).
+  MeshHit closest_avx(const Vec3& q) const;
+  MeshHit closest_visible_avx(const Vec3& q, const Vec3& viewpoint) const;
   void build_grid(int outer_levels);
   void build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max_entries,
                         double max_nearest, double extra);
@@ -122,11 +135,12 @@ class Bvh {
   void collect_within(const Vec3& c, double radius,
                       std::vector<std::pair<double, std::uint32_t>>& out) const;
 
-  std::vector<BvhNode4> nodes_;
+  std::vector<BvhNode8> nodes_;
   std::vector<TrianglePacket> packets_;
-  std::vector<BvhTriangle> tris_;  // 4 per packet, in packet order (unused lanes are zero)
+  std::vector<BvhTriangle> tris_;  // kLanes per packet, in packet order (unused lanes are zero)
   double extent_ = 0.0;            // largest |coordinate| of any box: scales the float tolerances
   int depth_ = 0;
+  bool avx_ = false;
   std::vector<GridLevel> grid_;  // candidate grid levels, finest first
   std::vector<GridEntry> entries_;
 };

@@ -307,7 +307,7 @@ std::shared_ptr<MeshData> build_mesh(std::vector<Vec3> in_v,
   d->area = acc;
   d->volume = vol;
   d->bvh.build(d->vertices, d->triangles, d->normals, opt.leaf_size, opt.candidate_grid,
-               opt.outer_grid_levels);
+               opt.outer_grid_levels, opt.wide_simd);
   return d;
 }
 
@@ -350,6 +350,7 @@ MeshHit TriangleMesh::closest_visible_hit(const Vec3& q, const Vec3& viewpoint) 
 
 int TriangleMesh::candidate_grid_level(const Vec3& q) const { return data_->bvh.grid_level_of(q); }
 std::size_t TriangleMesh::index_bytes() const { return data_->bvh.memory_bytes(); }
+bool TriangleMesh::uses_avx() const { return data_->bvh.uses_avx(); }
 
 double TriangleMesh::area() const { return data_->area; }
 double TriangleMesh::bounding_radius() const { return data_->bounding_radius; }

@@ -276,6 +276,31 @@ TEST(MeshQueries, LeafSizesGiveTheSameAnswers) {
   }
 }
 
+TEST(MeshQueries, AvxAndSseLanesGiveTheSameBits) {
+  // The same float operations lane by lane (no fused multiply-add): the same candidates in the
+  // same order, so the same point, normal and triangle, tree and grid alike.
+  Rng rng(9);
+  for (const TriangleMesh& base :
+       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj"), icosphere(3, 0.04)}) {
+    MeshOptions narrow;
+    narrow.wide_simd = false;
+    const TriangleMesh sse(base.vertices(), base.triangles(), "", narrow);
+    EXPECT_FALSE(sse.uses_avx());
+    if (!base.uses_avx()) GTEST_SKIP() << "this CPU has no AVX: both use SSE";
+    const Vec3 c = base.bounding_box().center();
+    const double r = base.bounding_radius();
+    for (int k = 0; k < 4000; ++k) {
+      const Vec3 q = c + rng.in_ball(k % 2 ? 6.0 * r : 1.2 * r), eye = c + rng.unit_vector() * 0.5;
+      const SurfacePoint a = base.closest_visible(q, eye), b = sse.closest_visible(q, eye);
+      ASSERT_EQ(a.found, b.found);
+      ASSERT_EQ(a.point, b.point) << k;
+      ASSERT_EQ(a.normal, b.normal) << k;
+      const SurfacePoint ca = base.closest(q), cb = sse.closest(q);
+      ASSERT_EQ(ca.point, cb.point) << k;
+    }
+  }
+}
+
 TEST(MeshQueries, ConvexVisibilityFromManyViewpoints) {
   // On a convex mesh the closest visible point faces the viewpoint, is never nearer than the
   // closest point, and really is seen: the segment to the eye leaves the solid at once.

@@ -52,9 +52,12 @@ struct MeshOptions {
   double degenerate_relative_area = 1e-10;
   /// Make the orientation consistent and outward (otherwise keep the file's winding).
   bool orient = true;
-  /// Largest number of triangles in a BVH leaf. Range [1, 4] (a leaf is one 4-lane packet); 4
+  /// Largest number of triangles in a BVH leaf. Range [1, 8] (a leaf is one 8-lane packet); 8
   /// measured fastest (docs/shapes.md).
-  int leaf_size = 4;
+  int leaf_size = 8;
+  /// Test the BVH's 8 lanes with one AVX instruction on CPUs that have AVX (else with two SSE
+  /// ones). The answers are the same either way (docs/shapes.md "BVH"); false is for comparing.
+  bool wide_simd = true;
   /// For meshes of up to 1024 triangles, also precompute a grid of candidate triangles around
   /// the surface (the bounding box grown by 15 %) that answers most near-surface queries
   /// without the tree (2-3x fewer instructions; for the 152-triangle horse 0.85 MB and ~15 ms
@@ -159,6 +162,9 @@ class TriangleMesh {
   int candidate_grid_level(const Vec3& q) const;
   /// Bytes held by the query index (tree, triangle copies, candidate grid).
   std::size_t index_bytes() const;
+  /// Whether queries test 8 lanes per AVX instruction (MeshOptions::wide_simd and a CPU with
+  /// AVX) rather than per two SSE ones.
+  bool uses_avx() const;
 
  private:
   TriangleMesh(std::shared_ptr<const detail::MeshData> data, Symmetry symmetry)
