@@ -479,6 +479,18 @@ struct BvhBuilder {
   }
 };
 
+inline const GridCell* Bvh::grid_cell(const GridLevel& level, const Vec3& q, Vec3* centre) const {
+  const Vec3 u = (q - level.origin) / level.h;
+  if (!(u.minCoeff() >= 0.0 && u.x() < level.n[0] && u.y() < level.n[1] && u.z() < level.n[2]))
+    return nullptr;
+  const int x = static_cast<int>(u.x()), y = static_cast<int>(u.y()), z = static_cast<int>(u.z());
+  const GridCell& cell =
+      level.cells[(static_cast<std::size_t>(z) * level.n[1] + y) * level.n[0] + x];
+  if (cell.count == 0) return nullptr;
+  *centre = level.origin + level.h * Vec3(x + 0.5, y + 0.5, z + 0.5);
+  return &cell;
+}
+
 void Bvh::build(const std::vector<Vec3>& vertices, const std::vector<TriangleMesh::Triangle>& tris,
                 const std::vector<Vec3>& normals, int leaf_size, bool grid, int outer_grid_levels,
                 bool wide_simd) {
@@ -817,18 +829,6 @@ void Bvh::build_grid(int outer_levels) {
     build_grid_level(outer, std::min<double>(kGridOuterCellsPerTriangle * real, kGridMaxCells),
                      kGridMaxEntries, std::numeric_limits<double>::infinity(), 0.0);
   }
-}
-
-const GridCell* Bvh::grid_cell(const GridLevel& level, const Vec3& q, Vec3* centre) const {
-  const Vec3 u = (q - level.origin) / level.h;
-  if (!(u.minCoeff() >= 0.0 && u.x() < level.n[0] && u.y() < level.n[1] && u.z() < level.n[2]))
-    return nullptr;
-  const int x = static_cast<int>(u.x()), y = static_cast<int>(u.y()), z = static_cast<int>(u.z());
-  const GridCell& cell =
-      level.cells[(static_cast<std::size_t>(z) * level.n[1] + y) * level.n[0] + x];
-  if (cell.count == 0) return nullptr;
-  *centre = level.origin + level.h * Vec3(x + 0.5, y + 0.5, z + 0.5);
-  return &cell;
 }
 
 std::size_t Bvh::memory_bytes() const {

@@ -254,21 +254,24 @@ class PointCloudLikelihood {
     if (mode_ == Mode::kFull) info_obj = rt * information_ * rt.transpose();
     thread_local BoundScratch scratch;  // one thread-local lookup per pose
     BoundScratch& s = scratch;
-    s.q.resize(m);
-    s.bound.resize(m);
+    s.reserve(m);
+    Vec3* q = s.q.data();
+    double* bound = s.bound.data();
+    char* late_flag = s.late.data();
     terms.assign(m, std::numeric_limits<double>::infinity());
     // top[0, n_top): the `late` largest bounds so far, ascending by (bound, index).
     std::array<std::uint32_t, kHeldBack> top{};
     std::size_t n_top = 0;
-    const auto before = [&s](std::uint32_t a, std::uint32_t b) {
-      return s.bound[a] < s.bound[b] || (s.bound[a] == s.bound[b] && a < b);
+    const auto before = [bound](std::uint32_t a, std::uint32_t b) {
+      return bound[a] < bound[b] || (bound[a] == bound[b] && a < b);
     };
     for (std::size_t i = 0; i < m; ++i) {
-      s.q[i] = rt * (points_[i] - pose.translation);
+      q[i] = rt * (points_[i] - pose.translation);
       // Distance to the box, branch-free (the same value as AlignedBox::exteriorDistance).
-      const Vec3 out = (box_.min() - s.q[i]).cwiseMax(s.q[i] - box_.max()).cwiseMax(0.0);
+      const Vec3 out = (box_.min() - q[i]).cwiseMax(q[i] - box_.max()).cwiseMax(0.0);
       const double d = std::max(0.0, std::sqrt(out.squaredNorm()) - box_slack_);
-      s.bound[i] = std::min(d * d * min_information_, unexplained_potential_);
+      bound[i] = std::min(d * d * min_information_, unexplained_potential_);
+      late_flag[i] = 0;
       const auto k = static_cast<std::uint32_t>(i);
       if (n_top < late) {  // append, then move down to its place
         std::size_t j = n_top++;
@@ -280,36 +283,52 @@ class PointCloudLikelihood {
       }
     }
     // The first kept_ (in bound order) are all queried: their largest exact term gates the rest.
-    s.late.assign(m, 0);
-    for (std::size_t j = 0; j < n_top; ++j) s.late[top[j]] = 1;
-    s.smallest.resize(kept_);
-    std::size_t n = 0;
+    // Each late term that is queried and smaller replaces the largest, so only the largest
+    // min(kept_, late + 1) of them matter: `big`, descending; big[0] is the gate.
+    for (std::size_t j = 0; j < n_top; ++j) late_flag[top[j]] = 1;
+    const std::size_t c = std::min(kept_, late + 1);
+    std::array<double, kHeldBack + 1> big{};
+    std::size_t n_big = 0;
+    const auto insert_big = [&](double e) {  // e enters the descending top c (the last drops)
+      std::size_t k;
+      if (n_big < c) {
+        k = n_big++;
+      } else if (e > big[c - 1]) {
+        k = c - 1;
+      } else {
+        return;
+      }
+      for (; k > 0 && big[k - 1] < e; --k) big[k] = big[k - 1];
+      big[k] = e;
+    };
     for (std::size_t i = 0; i < m; ++i) {
-      if (s.late[i]) continue;
-      const double e = term(i, s.q[i], view_obj, rt, info_obj);
+      if (late_flag[i]) continue;
+      const double e = term(i, q[i], view_obj, rt, info_obj);
       terms[i] = e;
-      s.smallest[n++] = e;
+      insert_big(e);
     }
-    std::sort(s.smallest.begin(), s.smallest.end());
-    double worst = s.smallest[kept_ - 1];  // the largest of the kept_ smallest exact terms
+    double worst = big[0];  // the largest of the kept_ smallest exact terms
     for (std::size_t j = 0; j < n_top; ++j) {
       const std::uint32_t i = top[j];
-      if (s.bound[i] > worst) break;  // this one and the later ones: surely trimmed
-      const double e = term(i, s.q[i], view_obj, rt, info_obj);
+      if (bound[i] > worst) break;  // this one and the later ones: surely trimmed
+      const double e = term(i, q[i], view_obj, rt, info_obj);
       terms[i] = e;
       if (!(e < worst)) continue;
-      std::size_t k = kept_ - 1;  // insert e, dropping the largest
-      for (; k > 0 && s.smallest[k - 1] > e; --k) s.smallest[k] = s.smallest[k - 1];
-      s.smallest[k] = e;
-      worst = s.smallest[kept_ - 1];
+      // Drop the largest, then e joins: the new gate is the largest of the rest and e.
+      for (std::size_t k = 0; k + 1 < n_big; ++k) big[k] = big[k + 1];
+      --n_big;
+      insert_big(e);
+      worst = big[0];
     }
   }
 
   struct BoundScratch {
     std::vector<Vec3> q;
     std::vector<double> bound;
-    std::vector<double> smallest;
-    std::vector<char> late;  // among the m − kept_ largest bounds
+    std::vector<char> late;        // among the m − kept_ largest bounds
+    void reserve(std::size_t m) {  // grows only: no per-pose reallocation or clearing
+      if (q.size() < m) q.resize(m), bound.resize(m), late.resize(m);
+    }
   };
 
   const S& shape_;
