@@ -64,7 +64,8 @@ std::vector<std::uint32_t> connected_components(const std::vector<Pose>& poses,
     positions[i] = poses[i].translation;
     keys[i] = metric.key(poses[i].rotation);
   }
-  const PoseNeighbourIndex index(metric, positions, keys, link_t > 0.0 ? link_t : 1.0, link_r);
+  const PoseNeighbourIndex index(metric, positions, keys, link_t > 0.0 ? link_t : 1.0, link_r,
+                                 threads);
   const double link_t2 = link_t * link_t;
   const double cos_link = metric.cos_threshold(link_r);
   auto linked = [&](std::size_t i, std::uint32_t j) {

@@ -120,7 +120,8 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
   }
   // Candidates for "earlier centre within 2r" (spatial_hash.hpp: by translation or by
   // rotation image, whichever is more selective).
-  const PoseNeighbourIndex index(metric, positions, keys, 2.0 * r.translation, 2.0 * r.rotation);
+  const PoseNeighbourIndex index(metric, positions, keys, 2.0 * r.translation, 2.0 * r.rotation,
+                                 threads);
   // Centres in hash order, as float structure of arrays relative to the first centre: the
   // neighbour filter is a conservative superset (thresholds widened far beyond float rounding)
   // that vectorises; the exact double tests below decide.
@@ -149,7 +150,11 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
   const double cos_r = metric.cos_threshold(r.rotation);
   const float cos_near = static_cast<float>(metric.cos_threshold(2.0 * r.rotation) - 1e-4);
 
-  std::vector<Pose> slots(n * m);
+  // Up to m draws per centre, in place. Kept between covers (grown only): a fresh 1–2 MB buffer
+  // per iteration cost its page faults and constructors every time.
+  thread_local std::vector<Pose> slot_buffer;
+  if (slot_buffer.size() < n * m) slot_buffer.resize(n * m);
+  Pose* const slots = slot_buffer.data();
   std::vector<std::uint32_t> kept(n, 0), made(n, 0);
   parallel_for(n, threads, [&](std::size_t i) {
     thread_local NeighbourList list;
@@ -232,8 +237,7 @@ CoverOutcome cover_impl(const PoseBallMetric& metric, const std::vector<Pose>& c
   out.particles.reserve(std::accumulate(kept.begin(), kept.end(), std::size_t{0}));
   out.parent.reserve(out.particles.capacity());
   for (std::size_t i = 0; i < n; ++i) {
-    out.particles.insert(out.particles.end(), slots.begin() + static_cast<std::ptrdiff_t>(i * m),
-                         slots.begin() + static_cast<std::ptrdiff_t>(i * m + kept[i]));
+    out.particles.insert(out.particles.end(), slots + i * m, slots + i * m + kept[i]);
     out.parent.insert(out.parent.end(), kept[i], static_cast<std::uint32_t>(i));
     out.draws += made[i];
   }

@@ -14,9 +14,11 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <optional>
 #include <utility>
 #include <vector>
 
+#include "ugrasp/core/parallel.hpp"
 #include "ugrasp/core/pose.hpp"
 #include "ugrasp/estimate/pose_ball.hpp"
 
@@ -27,22 +29,27 @@ class TranslationHash {
   TranslationHash(const std::vector<Vec3>& points, double cell)
       : inv_cell_(cell > 0.0 ? 1.0 / cell : 1.0) {
     const std::size_t n = points.size();
-    std::vector<std::uint64_t> keys(n);
-    for (std::size_t i = 0; i < n; ++i) keys[i] = key_of(points[i]);
+    // (cell key, index) pairs sorted: by cell, then by index within a cell.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted(n);
+    for (std::size_t i = 0; i < n; ++i)
+      sorted[i] = {key_of(points[i]), static_cast<std::uint32_t>(i)};
+    std::sort(sorted.begin(), sorted.end());
     order_.resize(n);
-    std::iota(order_.begin(), order_.end(), 0u);
-    std::stable_sort(order_.begin(), order_.end(),
-                     [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+    std::vector<std::uint64_t> keys(n);  // keys[k]: the cell of order_[k]
     std::size_t cells = 0;  // distinct keys: dense sets have far fewer cells than points
-    for (std::size_t k = 0; k < n; ++k) cells += k == 0 || keys[order_[k]] != keys[order_[k - 1]];
+    for (std::size_t k = 0; k < n; ++k) {
+      order_[k] = sorted[k].second;
+      keys[k] = sorted[k].first;
+      cells += k == 0 || keys[k] != keys[k - 1];
+    }
     std::size_t capacity = 16;
     while (capacity < 2 * cells) capacity <<= 1;
     mask_ = capacity - 1;
     table_.assign(capacity, Slot{});
     for (std::size_t b = 0; b < n;) {
       std::size_t e = b;
-      const std::uint64_t k = keys[order_[b]];
-      while (e < n && keys[order_[e]] == k) ++e;
+      const std::uint64_t k = keys[b];
+      while (e < n && keys[e] == k) ++e;
       std::size_t h = mix(k) & mask_;
       while (table_[h].end != 0) h = (h + 1) & mask_;
       table_[h] = Slot{k, static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e)};
@@ -126,34 +133,45 @@ class TranslationHash {
 /// of the true neighbours, in increasing pose index within a cell.
 class PoseNeighbourIndex {
  public:
+  /// `threads`: the two candidate hashes are built concurrently (0 = hardware concurrency).
   PoseNeighbourIndex(const PoseBallMetric& metric, const std::vector<Vec3>& positions,
-                     const std::vector<RotationKey>& keys, double radius_t, double radius_r)
-      : metric_(metric), positions_(positions), keys_(keys), hash_(positions, radius_t) {
+                     const std::vector<RotationKey>& keys, double radius_t, double radius_r,
+                     unsigned threads = 1)
+      : metric_(metric), positions_(positions), keys_(keys), hash_({}, radius_t) {
     const std::size_t n = positions.size();
-    ids_.resize(n);
-    std::iota(ids_.begin(), ids_.end(), 0u);
     // Rotation images only pay when the rotation radius is small; with cell <= 0.4 a pose and
     // its sign-flipped copy (|image| >= 0.92) are never both near one query.
-    if (metric.fold() == RotationFold::kIsotropic || metric.image_cell(radius_r) > 0.4) return;
+    const bool try_rotation =
+        metric.fold() != RotationFold::kIsotropic && metric.image_cell(radius_r) <= 0.4;
     const double cell = metric.image_cell(radius_r);
-    std::vector<Vec3> images;
     std::vector<std::uint32_t> ids;
-    images.reserve(n + n / 4);
-    ids.reserve(n + n / 4);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const Vec3 image = metric.rotation_image(keys[i]);
-      images.push_back(image);
-      ids.push_back(i);
-      if (metric.fold() == RotationFold::kNone && std::abs(keys[i].v[0]) <= cell) {
-        images.push_back(-image);
-        ids.push_back(i);
+    std::optional<TranslationHash> by_rotation;
+    parallel_for(try_rotation ? 2 : 1, threads, [&](std::size_t task) {
+      if (task == 0) {
+        hash_ = TranslationHash(positions, radius_t);
+        return;
       }
-    }
-    TranslationHash by_rotation(images, cell);
-    if (by_rotation.collisions() < hash_.collisions()) {
-      hash_ = std::move(by_rotation);
+      std::vector<Vec3> images;
+      images.reserve(n + n / 4);
+      ids.reserve(n + n / 4);
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const Vec3 image = metric.rotation_image(keys[i]);
+        images.push_back(image);
+        ids.push_back(i);
+        if (metric.fold() == RotationFold::kNone && std::abs(keys[i].v[0]) <= cell) {
+          images.push_back(-image);
+          ids.push_back(i);
+        }
+      }
+      by_rotation.emplace(images, cell);
+    });
+    if (by_rotation && by_rotation->collisions() < hash_.collisions()) {
+      hash_ = std::move(*by_rotation);
       ids_ = std::move(ids);
       by_rotation_ = true;
+    } else {
+      ids_.resize(n);
+      std::iota(ids_.begin(), ids_.end(), 0u);
     }
   }
 
