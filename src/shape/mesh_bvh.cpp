@@ -91,6 +91,9 @@ struct ScalarLanes {
   static V le(const V& a, const V& b) {
     return map([&](int i) { return a.x[i] <= b.x[i] ? 1.0f : 0.0f; });
   }
+  static V eq(const V& a, const V& b) {
+    return map([&](int i) { return a.x[i] == b.x[i] ? 1.0f : 0.0f; });
+  }
   static V gt(const V& a, const V& b) { return lt(b, a); }
   static V ge(const V& a, const V& b) { return le(b, a); }
   static V bit_and(const V& a, const V& b) {
@@ -128,6 +131,7 @@ struct SseLanes {
   static V max(V a, V b) { return {_mm_max_ps(a.lo, b.lo), _mm_max_ps(a.hi, b.hi)}; }
   static V lt(V a, V b) { return {_mm_cmplt_ps(a.lo, b.lo), _mm_cmplt_ps(a.hi, b.hi)}; }
   static V le(V a, V b) { return {_mm_cmple_ps(a.lo, b.lo), _mm_cmple_ps(a.hi, b.hi)}; }
+  static V eq(V a, V b) { return {_mm_cmpeq_ps(a.lo, b.lo), _mm_cmpeq_ps(a.hi, b.hi)}; }
   static V gt(V a, V b) { return {_mm_cmpgt_ps(a.lo, b.lo), _mm_cmpgt_ps(a.hi, b.hi)}; }
   static V ge(V a, V b) { return {_mm_cmpge_ps(a.lo, b.lo), _mm_cmpge_ps(a.hi, b.hi)}; }
   static V bit_and(V a, V b) { return {_mm_and_ps(a.lo, b.lo), _mm_and_ps(a.hi, b.hi)}; }
@@ -143,7 +147,7 @@ using BaseLanes = ScalarLanes;
 #endif
 
 #if UGRASP_BVH_AVX
-#define UGRASP_AVX __attribute__((target("avx")))
+#define UGRASP_AVX __attribute__((target("avx,popcnt")))
 struct AvxLanes {
   struct V {
     __m256 x;
@@ -160,6 +164,7 @@ struct AvxLanes {
   // The predicates of SSE's cmplt/cmple/cmpgt/cmpge: ordered (false on NaN).
   UGRASP_AVX static V lt(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_LT_OS)}; }
   UGRASP_AVX static V le(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_LE_OS)}; }
+  UGRASP_AVX static V eq(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_EQ_OQ)}; }
   UGRASP_AVX static V gt(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_GT_OS)}; }
   UGRASP_AVX static V ge(V a, V b) { return {_mm256_cmp_ps(a.x, b.x, _CMP_GE_OS)}; }
   UGRASP_AVX static V bit_and(V a, V b) { return {_mm256_and_ps(a.x, b.x)}; }
@@ -171,7 +176,7 @@ struct AvxLanes {
 
 bool cpu_has_avx() {
 #if UGRASP_BVH_AVX
-  static const bool has = __builtin_cpu_supports("avx");
+  static const bool has = __builtin_cpu_supports("avx") && __builtin_cpu_supports("popcnt");
   return has;
 #else
   return false;
@@ -525,12 +530,12 @@ MeshHit Bvh::closest_visible(const Vec3& q, const Vec3& viewpoint) const {
 #if UGRASP_BVH_AVX
 // Everything the AVX queries call is inlined into these two (flatten), so it is compiled for AVX
 // here and nowhere else: the rest of the library keeps the baseline instruction set.
-__attribute__((target("avx"), flatten)) MeshHit Bvh::closest_avx(const Vec3& q) const {
+__attribute__((target("avx,popcnt"), flatten)) MeshHit Bvh::closest_avx(const Vec3& q) const {
   if (!grid_.empty()) return grid_query<AvxLanes, false>(q, Vec3::Zero());
   return query<AvxLanes, false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1,
                                 Vec3::Zero());
 }
-__attribute__((target("avx"), flatten)) MeshHit Bvh::closest_visible_avx(
+__attribute__((target("avx,popcnt"), flatten)) MeshHit Bvh::closest_visible_avx(
     const Vec3& q, const Vec3& viewpoint) const {
   if (!grid_.empty()) return grid_query<AvxLanes, true>(q, viewpoint);
   return query<AvxLanes, true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1,
@@ -709,18 +714,24 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
           code = nd.child[near];
           continue;
         }
-        Entry kids[kLanes] = {{nd.child[first], d2[first]}, {nd.child[second], d2[second]}};
-        int n = 2;
-        while (live != 0) {
-          const int i = __builtin_ctz(static_cast<unsigned>(live));
-          live &= live - 1;
-          kids[n++] = {nd.child[i], d2[i]};
+        // Three or more: each child's rank by (distance, lane) from two lane comparisons
+        // (branch-free, the order a stable sort gives); the nearest is descended, the others
+        // pushed farthest first.
+        const int all = live | (1 << first) | (1 << second);
+        const int n = __builtin_popcount(static_cast<unsigned>(all));
+        const auto dv = L::load(d2);
+        for (int rest = all; rest != 0; rest &= rest - 1) {
+          const int i = __builtin_ctz(static_cast<unsigned>(rest));
+          const auto x = L::set1(d2[i]);
+          const int rank = __builtin_popcount(static_cast<unsigned>(L::mask(L::lt(dv, x)) & all)) +
+                           __builtin_popcount(
+                               static_cast<unsigned>(L::mask(L::eq(dv, x)) & all & ((1 << i) - 1)));
+          if (rank == 0)
+            code = nd.child[i];
+          else
+            stack[sp + n - 1 - rank] = {nd.child[i], d2[i]};
         }
-        for (int i = 1; i < n; ++i)  // insertion sort, nearest first
-          for (int j = i; j > 0 && kids[j].d2 < kids[j - 1].d2; --j)
-            std::swap(kids[j], kids[j - 1]);
-        for (int i = n - 1; i >= 1; --i) stack[sp++] = kids[i];
-        code = kids[0].code;
+        sp += n - 1;
         continue;
       }
     } else {
