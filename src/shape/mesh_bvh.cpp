@@ -49,6 +49,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // Every lane goes through the same float operations in each, and no multiply-add is fused, so
 // all three produce the same bits, candidates and answers.
 struct ScalarLanes {
+  static constexpr bool kRankChildren = false;  // see Bvh::query
   struct V {
     float x[kLanes];
   };
@@ -111,6 +112,7 @@ struct ScalarLanes {
 
 #if defined(__SSE2__)
 struct SseLanes {
+  static constexpr bool kRankChildren = false;
   struct V {
     __m128 lo, hi;
   };
@@ -149,6 +151,7 @@ using BaseLanes = ScalarLanes;
 #if UGRASP_BVH_AVX
 #define UGRASP_AVX __attribute__((target("avx,popcnt")))
 struct AvxLanes {
+  static constexpr bool kRankChildren = true;  // POPCNT comes with every AVX CPU
   struct V {
     __m256 x;
   };
@@ -714,25 +717,42 @@ MeshHit Bvh::query(const Vec3& q, const Vec3& viewpoint, double best2_in, int be
           code = nd.child[near];
           continue;
         }
-        // Three or more: each child's rank by (distance, lane) from two lane comparisons
-        // (branch-free, the order a stable sort gives); the nearest is descended, the others
-        // pushed farthest first.
-        const int all = live | (1 << first) | (1 << second);
-        const int n = __builtin_popcount(static_cast<unsigned>(all));
-        const auto dv = L::load(d2);
-        for (int rest = all; rest != 0; rest &= rest - 1) {
-          const int i = __builtin_ctz(static_cast<unsigned>(rest));
-          const auto x = L::set1(d2[i]);
-          const int rank = __builtin_popcount(static_cast<unsigned>(L::mask(L::lt(dv, x)) & all)) +
-                           __builtin_popcount(
-                               static_cast<unsigned>(L::mask(L::eq(dv, x)) & all & ((1 << i) - 1)));
-          if (rank == 0)
-            code = nd.child[i];
-          else
-            stack[sp + n - 1 - rank] = {nd.child[i], d2[i]};
+        if constexpr (L::kRankChildren) {
+          // Three or more: each child's rank by (distance, lane) from two lane comparisons
+          // (branch-free, the order a stable sort gives); the nearest is descended, the others
+          // pushed farthest first.
+          const int all = live | (1 << first) | (1 << second);
+          const int n = __builtin_popcount(static_cast<unsigned>(all));
+          const auto dv = L::load(d2);
+          for (int rest = all; rest != 0; rest &= rest - 1) {
+            const int i = __builtin_ctz(static_cast<unsigned>(rest));
+            const auto x = L::set1(d2[i]);
+            const int rank =
+                __builtin_popcount(static_cast<unsigned>(L::mask(L::lt(dv, x)) & all)) +
+                __builtin_popcount(
+                    static_cast<unsigned>(L::mask(L::eq(dv, x)) & all & ((1 << i) - 1)));
+            if (rank == 0)
+              code = nd.child[i];
+            else
+              stack[sp + n - 1 - rank] = {nd.child[i], d2[i]};
+          }
+          sp += n - 1;
+          continue;
+        } else {  // insertion sort, nearest first (without POPCNT the ranking costs more)
+          Entry kids[kLanes] = {{nd.child[first], d2[first]}, {nd.child[second], d2[second]}};
+          int n = 2;
+          while (live != 0) {
+            const int i = __builtin_ctz(static_cast<unsigned>(live));
+            live &= live - 1;
+            kids[n++] = {nd.child[i], d2[i]};
+          }
+          for (int i = 1; i < n; ++i)
+            for (int j = i; j > 0 && kids[j].d2 < kids[j - 1].d2; --j)
+              std::swap(kids[j], kids[j - 1]);
+          for (int i = n - 1; i >= 1; --i) stack[sp++] = kids[i];
+          code = kids[0].code;
+          continue;
         }
-        sp += n - 1;
-        continue;
       }
     } else {
       const int packet = (~code) >> 8;
