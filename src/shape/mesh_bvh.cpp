@@ -532,14 +532,20 @@ MeshHit Bvh::closest_visible(const Vec3& q, const Vec3& viewpoint) const {
 
 #if UGRASP_BVH_AVX
 // Everything the AVX queries call is inlined into these two (flatten), so it is compiled for AVX
-// here and nowhere else: the rest of the library keeps the baseline instruction set.
-__attribute__((target("avx,popcnt"), flatten)) MeshHit Bvh::closest_avx(const Vec3& q) const {
+// here and nowhere else: the rest of the library keeps the baseline instruction set. Sanitizer
+// builds skip the flattening (the instrumented, fully inlined query took GCC over 7 minutes to
+// compile); the lane operations are then called, not inlined: slower, the same results.
+#if defined(__SANITIZE_ADDRESS__)
+#define UGRASP_AVX_QUERY __attribute__((target("avx,popcnt")))
+#else
+#define UGRASP_AVX_QUERY __attribute__((target("avx,popcnt"), flatten))
+#endif
+UGRASP_AVX_QUERY MeshHit Bvh::closest_avx(const Vec3& q) const {
   if (!grid_.empty()) return grid_query<AvxLanes, false>(q, Vec3::Zero());
   return query<AvxLanes, false>(q, Vec3::Zero(), std::numeric_limits<double>::infinity(), -1,
                                 Vec3::Zero());
 }
-__attribute__((target("avx,popcnt"), flatten)) MeshHit Bvh::closest_visible_avx(
-    const Vec3& q, const Vec3& viewpoint) const {
+UGRASP_AVX_QUERY MeshHit Bvh::closest_visible_avx(const Vec3& q, const Vec3& viewpoint) const {
   if (!grid_.empty()) return grid_query<AvxLanes, true>(q, viewpoint);
   return query<AvxLanes, true>(q, viewpoint, std::numeric_limits<double>::infinity(), -1,
                                Vec3::Zero());
