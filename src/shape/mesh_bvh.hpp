@@ -116,22 +116,20 @@ class Bvh {
   /// Whether queries use the AVX kernels.
   bool uses_avx() const { return avx_; }
 
+  // For the query kernels (mesh_bvh_query.inc).
+  const std::vector<BvhNode8>& nodes() const { return nodes_; }
+  const std::vector<TrianglePacket>& packets() const { return packets_; }
+  const std::vector<BvhTriangle>& tris() const { return tris_; }
+  const std::vector<GridEntry>& entries() const { return entries_; }
+  double extent() const { return extent_; }
+  /// The listed cell of `level` holding q (nullptr if none), and its centre.
+  const GridCell* grid_cell(const GridLevel& level, const Vec3& q, Vec3* centre) const;
+
  private:
   friend struct BvhBuilder;
-  // L: the lane implementation (mesh_bvh.cpp: SSE, AVX or scalar).
-  template <class L, bool kVisible>
-  MeshHit query(const Vec3& q, const Vec3& viewpoint, double best2, int best_tri,
-                const Vec3& best_offset) const;
-  template <class L, bool kVisible>
-  MeshHit grid_query(const Vec3& q, const Vec3& viewpoint) const;
-  // The AVX instances (compiled for AVX, called only when the CPU has it).
-  MeshHit closest_avx(const Vec3& q) const;
-  MeshHit closest_visible_avx(const Vec3& q, const Vec3& viewpoint) const;
   void build_grid(int outer_levels);
   void build_grid_level(const Eigen::AlignedBox3d& box, double cells, int max_entries,
                         double max_nearest, double extra);
-  // The listed cell of `level` holding q (nullptr if none), and its centre.
-  const GridCell* grid_cell(const GridLevel& level, const Vec3& q, Vec3* centre) const;
   void collect_within(const Vec3& c, double radius,
                       std::vector<std::pair<double, std::uint32_t>>& out) const;
 
