@@ -12,7 +12,7 @@
 //    throws ugrasp::InputError naming the source (file) and the vertex or triangle index.
 //
 // Queries: closest() and closest_visible() are exact (the closest point over all triangles, or
-// over the triangles facing the viewpoint) and sublinear: a 4-wide bounding-volume hierarchy of
+// over the triangles facing the viewpoint) and sublinear: an 8-wide bounding-volume hierarchy of
 // boxes, branch and bound, nodes culled when their normals all face away from the viewpoint, and
 // for small meshes a grid of candidate lists around it (docs/shapes.md). Visibility is per
 // triangle: triangle t is visible from v iff n_t . (v - a_t) > 0 with a_t its first vertex (DESIGN
