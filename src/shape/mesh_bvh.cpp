@@ -12,7 +12,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && defined(__SSE2__)
+// UGRASP_BVH_SCALAR (a compile definition) forces the portable lanes on x86 too, to test them.
+#if defined(UGRASP_BVH_SCALAR)
+#define UGRASP_BVH_AVX 0
+#elif (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && defined(__SSE2__)
 #include <immintrin.h>
 #define UGRASP_BVH_AVX 1  // AVX kernels, chosen at run time (Bvh::uses_avx)
 #else
@@ -110,7 +113,7 @@ struct ScalarLanes {
   }
 };
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(UGRASP_BVH_SCALAR)
 struct SseLanes {
   static constexpr bool kRankChildren = false;
   struct V {
