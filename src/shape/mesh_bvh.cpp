@@ -52,7 +52,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // Every lane goes through the same float operations in each, and no multiply-add is fused, so
 // all three produce the same bits, candidates and answers.
 struct ScalarLanes {
-  static constexpr bool kRankChildren = false;  // see Bvh::query
+  static constexpr bool kRankChildren = false;  // see query() in mesh_bvh_query.inc
   struct V {
     float x[kLanes];
   };

@@ -33,6 +33,8 @@
 //
 // Thread-safety: run_scaling_series may be called concurrently on different inputs. The
 // potential function is called from `threads` threads at once and must be thread-safe.
+// Memory: each calling thread keeps the draw buffer of its largest cover (centres × M poses,
+// ~1.2 MB at the defaults) for the next one, instead of allocating it per iteration.
 #pragma once
 
 #include <cmath>
