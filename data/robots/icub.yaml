@@ -86,6 +86,16 @@ definitions:
     pregrasp: [0, 90, 10, 10, 10, 10, 10, 10, 10]         # ARE pregrasp_hand
     closed: [0, 90, 50, 50, 50, 60, 50, 70, 150]          # ARE close_hand, final waypoint
     red_ball_closed: [20, 80, 30, 20, 30, 40, 30, 40, 150]  # demoRedBall close_hand
+    # The grasp simulation's end posture: pregrasp with every flexion motor at its limit, so a
+    # finger that meets nothing closes completely (ARE's close_hand stops part way).
+    closed_full: [0, 90, 90, 170, 90, 170, 90, 170, 250]
+  # Which motors drive which finger (the links' couplings must agree; the loader checks).
+  finger_motors: &finger_motors
+    thumb: [thumb_oppose, thumb_proximal, thumb_distal]
+    index: [hand_finger, index_proximal, index_distal]
+    middle: [middle_proximal, middle_distal]
+    ring: [hand_finger, pinky]
+    little: [hand_finger, pinky]
   # Phalanx capsules: radius from the 12.0-13.3 x 12.8-14.0 mm cross-sections of the
   # col_Right*1..3 meshes (approx.); each spans the DH segment of its link.
   finger_radius: &finger_radius {radius: 0.0065}
@@ -239,6 +249,17 @@ hands:
     arm: right_arm
     motors: *hand_motors
     postures: *hand_postures
+    grasp:
+      # Palm frame: fingers extend along +x and curl toward +z; the opposed thumb stands along
+      # +z and curls toward +x. Centre: where thumb and finger tips meet half way from pregrasp
+      # to closed_full (fingertip FK: thumb (22, 20, 24) mm, index (26, -23, 42), middle
+      # (28, -8, 45)), rounded.
+      approach: [0, 0, 1]
+      closing: [1, 0, 0]
+      centre: [0.025, 0.0, 0.03]
+      open: pregrasp
+      closed: closed_full
+      finger_motors: *finger_motors
     palm:
       # col_RightHandPalm.dae bounding box 78.8 x 67.0 x 29.8 mm (includes the wrist part),
       # placed from the finger bases (x <= 0.02) and the palm surface (z = 0, palm faces +z).
@@ -345,6 +366,14 @@ hands:
     arm: left_arm
     motors: *hand_motors
     postures: *hand_postures
+    grasp:
+      # The right hand's, mirrored through the palm plane (the left palm faces -z).
+      approach: [0, 0, -1]
+      closing: [1, 0, 0]
+      centre: [0.025, 0.0, -0.03]
+      open: pregrasp
+      closed: closed_full
+      finger_motors: *finger_motors
     palm:
       - {name: palm, box: {center: [-0.0194, 0.0, 0.0149], size: [0.0788, 0.067, 0.0298]}}
     fingers:

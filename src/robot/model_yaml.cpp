@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -442,9 +443,70 @@ KinematicChain read_chain(const Reader& rd, const std::string& name, const YAML:
   }
 }
 
+// The hand's `grasp:` block (docs/robot.md): approach, closing axis, centre, the two postures of
+// the simulated closing, and the motors of each finger.
+HandGraspSpec read_hand_grasp(const Reader& rd, const YAML::Node& n, const std::string& path,
+                              const std::vector<JointSpec>& motors,
+                              const std::vector<Finger>& fingers,
+                              const std::vector<HandPosture>& postures) {
+  rd.only_keys(n, path, {"approach", "closing", "centre", "open", "closed", "finger_motors"});
+  HandGraspSpec g;
+  const auto unit = [&](const char* key) {
+    const YAML::Node v = rd.need(n, key, path);
+    const Vec3 u = rd.vec3(v, Reader::join(path, key));
+    if (!(u.norm() > 1e-9)) rd.fail(Reader::join(path, key), "must not be zero", v);
+    return Vec3(u.normalized());
+  };
+  g.approach = unit("approach");
+  g.closing = unit("closing");
+  if (std::abs(g.approach.dot(g.closing)) > 1e-6)
+    rd.fail(Reader::join(path, "closing"), "must be perpendicular to approach", n);
+  g.centre = rd.vec3(rd.need(n, "centre", path), Reader::join(path, "centre"));
+  const auto posture_name = [&](const char* key) {
+    const YAML::Node v = rd.need(n, key, path);
+    const std::string name = rd.text(v, Reader::join(path, key));
+    std::string known;
+    for (const auto& p : postures) {
+      if (p.name == name) return name;
+      known += (known.empty() ? "" : ", ") + p.name;
+    }
+    rd.fail(Reader::join(path, key), "'" + name + "' is not a posture (known: " + known + ")", v);
+  };
+  g.open = posture_name("open");
+  g.closed = posture_name("closed");
+  const YAML::Node fm = rd.need(n, "finger_motors", path);
+  const std::string fp = Reader::join(path, "finger_motors");
+  rd.expect_map(fm, fp);
+  for (auto it = fm.begin(); it != fm.end(); ++it) {
+    const std::string fn = it->first.Scalar();
+    bool known = false;
+    for (const auto& f : fingers) known = known || f.name == fn;
+    if (!known) rd.fail(Reader::join(fp, fn), "is not a finger of this hand", it->first);
+  }
+  for (const auto& f : fingers) {
+    const YAML::Node list = Reader::maybe(fm, f.name.c_str());
+    const std::string lp = Reader::join(fp, f.name);
+    if (!list) rd.fail(lp, "missing (every finger lists its motors)", fm);
+    rd.expect_seq(list, lp);
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string mn = rd.text(list[i], Reader::index(lp, i));
+      const int m = find_joint(motors, mn);
+      if (m < 0) rd.fail(Reader::index(lp, i), "'" + mn + "' is not a motor of this hand", list[i]);
+      ids.push_back(m);
+    }
+    for (const auto& link : f.chain.links())
+      for (std::size_t m = 0; m < link.coupling.size(); ++m)
+        if (link.coupling[m] != 0.0 && std::find(ids.begin(), ids.end(), int(m)) == ids.end())
+          rd.fail(lp, "lacks motor " + motors[m].name + ", which drives link " + link.name, list);
+    g.finger_motors.push_back(std::move(ids));
+  }
+  return g;
+}
+
 Hand read_hand(const Reader& rd, const std::string& name, const YAML::Node& n,
                const std::string& path, const std::vector<KinematicChain>& chains) {
-  rd.only_keys(n, path, {"description", "arm", "motors", "postures", "palm", "fingers"});
+  rd.only_keys(n, path, {"description", "arm", "motors", "postures", "palm", "fingers", "grasp"});
   const std::string arm = rd.text(rd.need(n, "arm", path), Reader::join(path, "arm"));
   bool found = false;
   for (const auto& c : chains) found = found || c.name() == arm;
@@ -476,9 +538,12 @@ Hand read_hand(const Reader& rd, const std::string& name, const YAML::Node& n,
     fingers.push_back(
         {fn, read_chain(rd, name + "." + fn, it->second, Reader::join(fp, fn), false, &motors)});
   }
+  std::optional<HandGraspSpec> grasp;
+  if (YAML::Node g = Reader::maybe(n, "grasp"))
+    grasp = read_hand_grasp(rd, g, Reader::join(path, "grasp"), motors, fingers, postures);
   try {
     return Hand(name, arm, std::move(motors), std::move(fingers), std::move(palm),
-                std::move(postures));
+                std::move(postures), std::move(grasp));
   } catch (const std::invalid_argument& e) {
     rd.fail(path, e.what(), n);
   }

@@ -12,6 +12,7 @@
 // Thread-safety: immutable after construction; const members are safe from many threads.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,13 +31,37 @@ struct HandPosture {
   JointVector motors;  // rad
 };
 
+/// What the grasp stage needs to know about a hand, beyond its kinematics (the `grasp:` block of
+/// a hand in the model file, docs/robot.md). All vectors are in the palm frame.
+struct HandGraspSpec {
+  /// Unit palm normal: the direction in which the palm moves toward the object it grasps.
+  Vec3 approach = Vec3::UnitZ();
+  /// Unit vector perpendicular to `approach` from the thumb side toward the fingers' side: the
+  /// axis along which thumb and fingers close on the object (hand-pose rolls are taken about
+  /// `approach`, lateral offsets along this axis).
+  Vec3 closing = Vec3::UnitX();
+  /// Where the thumb and the fingers meet half way through the closing motion: the point of
+  /// the hand placed on the object when hand poses are sampled.
+  Vec3 centre = Vec3::Zero();
+  /// Postures the simulated closing interpolates between (linear in motor space, paper
+  /// §4.1.2). `closed` should put the flexion motors at their limits, so that a finger that
+  /// meets nothing closes completely.
+  std::string open = "open";
+  std::string closed = "closed";
+  /// Motors driving each finger (indices into motors(), per finger in fingers() order). A motor
+  /// may drive several fingers (the iCub's abduction and ring/little tendon): each finger stops
+  /// on its own contact while the shared motor keeps moving the others.
+  std::vector<std::vector<int>> finger_motors;
+};
+
 class Hand {
  public:
   /// Throws std::invalid_argument when a finger's joints differ from `motors` or a posture has
-  /// the wrong size.
+  /// the wrong size, or `grasp` names an unknown posture or motor, or lists a finger's motors
+  /// without one its links are coupled to.
   Hand(std::string name, std::string arm_chain, std::vector<JointSpec> motors,
        std::vector<Finger> fingers, std::vector<CollisionShape> palm,
-       std::vector<HandPosture> postures);
+       std::vector<HandPosture> postures, std::optional<HandGraspSpec> grasp = std::nullopt);
 
   const std::string& name() const { return name_; }
   /// Name of the arm chain whose tip is this hand's palm frame.
@@ -54,6 +79,9 @@ class Hand {
   const std::vector<HandPosture>& postures() const { return postures_; }
   /// The posture named `posture`; throws std::out_of_range listing the known names.
   const JointVector& posture(std::string_view posture) const;
+
+  /// The grasp metadata, or nullptr when the model file gives none (the hand cannot grasp).
+  const HandGraspSpec* grasp() const { return grasp_ ? &*grasp_ : nullptr; }
 
   /// Motors at fraction s of the way from `open` to `closed` (linear in motor space).
   static JointVector interpolate(const JointVector& open, const JointVector& closed, double s) {
@@ -74,6 +102,9 @@ class Hand {
   std::vector<Finger> fingers_;
   std::vector<CollisionShape> palm_;
   std::vector<HandPosture> postures_;
+  std::optional<HandGraspSpec> grasp_;
+
+  void check_grasp_spec() const;
 };
 
 }  // namespace ugrasp::robot
