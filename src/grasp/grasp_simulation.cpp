@@ -1,0 +1,649 @@
+// The simulated closing and the tests of paper §4.1.2 (include/ugrasp/grasp/grasp_simulation.hpp).
+#include "ugrasp/grasp/grasp_simulation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "fcl_bodies.hpp"
+#include "segment_math.hpp"
+#include "ugrasp/shape/fcl_geometry.hpp"
+
+namespace ugrasp::grasp {
+
+const char* to_string(GraspTest test) {
+  switch (test) {
+    case GraspTest::kNone:
+      return "none";
+    case GraspTest::kPenetration:
+      return "penetration";
+    case GraspTest::kNoContact:
+      return "no contact";
+    case GraspTest::kContactTiming:
+      return "contact timing";
+    case GraspTest::kForceClosure:
+      return "force closure";
+  }
+  return "none";
+}
+
+const char* to_string(FingerStop stop) {
+  switch (stop) {
+    case FingerStop::kNone:
+      return "none";
+    case FingerStop::kObject:
+      return "object";
+    case FingerStop::kEnvironment:
+      return "environment";
+    case FingerStop::kFinger:
+      return "finger";
+  }
+  return "none";
+}
+
+namespace {
+
+using detail::FclShape;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Lower bounds above this are used as they are; below it FCL gives the exact distance.
+constexpr double kExactBelow = 5e-3;
+
+struct CapsuleModel {
+  std::string name;
+  int frame = 0;  // finger chain frame the capsule is attached to
+  Vec3 a, b;      // in that frame
+  double radius = 0.0;
+  FclShape geometry;
+};
+
+struct FingerModel {
+  std::vector<CapsuleModel> capsules;
+  double speed = 0.0;  // V_f: bound on |dp/ds| over every point of the finger (m per unit s)
+};
+
+struct BoxModel {
+  std::string name;
+  Pose pose;  // palm frame (palm boxes) or world (environment)
+  Vec3 half;
+  FclShape geometry;
+};
+
+// A capsule placed in the world.
+struct Segment {
+  Vec3 a, b;
+  double radius;
+};
+
+// What is nearest to a finger, and how far.
+struct Nearest {
+  double distance = kInf;
+  FingerStop what = FingerStop::kNone;
+};
+
+}  // namespace
+
+struct GraspSimulator::Impl {
+  robot::Hand hand;
+  robot::HandGraspSpec spec;
+  SimulationOptions options;
+  robot::JointVector open, closed, delta;
+  std::vector<FingerModel> fingers;
+  std::vector<BoxModel> palm;
+  std::vector<BoxModel> environment;
+  AnyShape model;  // the object's shape
+  FclShape object_geometry;
+  bool object_is_mesh = false;
+  double object_radius = 0.0;         // about the object frame's origin
+  Vec3 object_centre = Vec3::Zero();  // bounding-box centre, object frame (torque origin)
+  // The whole hand over the whole closing lies in this sphere (palm frame).
+  Vec3 swept_centre = Vec3::Zero();
+  double swept_radius = 0.0;
+  // finger_pairs[k] = (f, g) for the pairs of fingers that can touch while closing.
+  std::vector<std::pair<int, int>> finger_pairs;
+  std::vector<double> speeds;
+  // Palm-frame capsules of each finger at s = i / kGridSteps (FK done once, here): the closing
+  // looks them up and runs FK only inside the last grid cell of a bisection.
+  static constexpr int kGridSteps = 1000;
+  std::vector<std::vector<std::vector<Segment>>> grid;  // [finger][i][capsule]
+
+  Impl(const robot::Hand& h, const AnyShape& obj, std::vector<EnvironmentBox> env,
+       SimulationOptions opt)
+      : hand(h), options(opt), model(obj) {
+    if (!hand.grasp())
+      throw std::invalid_argument("hand " + hand.name() +
+                                  " has no grasp block (approach, centre, postures)");
+    spec = *hand.grasp();
+    check_options();
+    open = hand.posture(spec.open);
+    closed = hand.posture(spec.closed);
+    delta = closed - open;
+    build_fingers();
+    for (const auto& s : hand.palm_collision()) {
+      if (const auto* box = std::get_if<robot::Box>(&s.geometry))
+        palm.push_back({s.name, box->pose, 0.5 * box->size, detail::fcl_box(box->size)});
+      else
+        throw std::invalid_argument("hand " + hand.name() + ": palm shape " + s.name +
+                                    " must be a box");
+    }
+    for (auto& e : env)
+      environment.push_back({e.name, e.pose, 0.5 * e.size, detail::fcl_box(e.size)});
+    object_geometry = fcl_geometry(model, MeshCollisionModel::kTriangles);
+    object_is_mesh = std::holds_alternative<TriangleMesh>(model);
+    std::visit(
+        [&](const auto& s) {
+          object_radius = s.bounding_radius();
+          object_centre = s.bounding_box().center();
+        },
+        model);
+    build_grid();
+    build_swept_sphere();
+    build_finger_pairs();
+    for (const auto& f : fingers) speeds.push_back(f.speed);
+  }
+
+  void check_options() const {
+    const auto& o = options;
+    const auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+    if (!in(o.s_tolerance, 1e-6, 1e-3))
+      throw std::invalid_argument("s_tolerance outside [1e-6, 1e-3]");
+    if (!in(o.contact_distance, 1e-5, 5e-3))
+      throw std::invalid_argument("contact_distance outside [1e-5, 5e-3]");
+    if (!in(o.penetration_tolerance, 0.0, 5e-3))
+      throw std::invalid_argument("penetration_tolerance outside [0, 5e-3]");
+    if (!in(o.timing_window, 0.0, 1.0)) throw std::invalid_argument("timing_window outside [0, 1]");
+  }
+
+  // Capsules per finger and the speed bound V_f = Σ_j |dθ_j/ds| R_j, where R_j bounds the
+  // distance from joint j's axis to any point of the finger beyond it: the lengths of the links
+  // from j on, the tool offset and the largest capsule radius.
+  void build_fingers() {
+    for (const auto& f : hand.fingers()) {
+      FingerModel fm;
+      double max_radius = 0.0;
+      for (const auto& s : f.chain.collision()) {
+        const auto* c = std::get_if<robot::Capsule>(&s.geometry);
+        if (!c)
+          throw std::invalid_argument("hand " + hand.name() + ": finger shape " + s.name +
+                                      " must be a capsule");
+        fm.capsules.push_back({s.name, s.frame, c->a, c->b, c->radius,
+                               detail::fcl_capsule(c->radius, (c->b - c->a).norm())});
+        max_radius = std::max(max_radius, c->radius);
+      }
+      const auto& links = f.chain.links();
+      const int n = static_cast<int>(links.size());
+      double speed = 0.0;
+      for (int j = 0; j < n; ++j) {
+        double rate = 0.0;
+        for (std::size_t m = 0; m < links[j].coupling.size(); ++m)
+          rate += links[j].coupling[m] * delta[static_cast<Eigen::Index>(m)];
+        double lever = f.chain.tool().translation().norm() + max_radius;
+        for (int k = j; k < n; ++k) lever += std::hypot(links[k].a, links[k].d);
+        speed += std::abs(rate) * lever;
+      }
+      fm.speed = speed;
+      fingers.push_back(std::move(fm));
+    }
+  }
+
+  robot::JointVector motors_at(double s) const { return open + s * delta; }
+
+  // Capsules of finger f at closing parameter s, world frame (from the grid when s is on it).
+  void finger_segments(int f, double s, const robot::Transform& palm_world,
+                       std::vector<Segment>& out, robot::FrameList& frames) const {
+    const double x = s * kGridSteps;
+    const double i = std::round(x);
+    if (!grid.empty() && std::abs(x - i) < 1e-9 && i >= 0 && i <= kGridSteps) {
+      const auto& g = grid[f][static_cast<std::size_t>(i)];
+      out.resize(g.size());
+      for (std::size_t k = 0; k < g.size(); ++k)
+        out[k] = {palm_world * g[k].a, palm_world * g[k].b, g[k].radius};
+      return;
+    }
+    fk_segments(f, s, palm_world, out, frames);
+  }
+
+  void fk_segments(int f, double s, const robot::Transform& palm_world, std::vector<Segment>& out,
+                   robot::FrameList& frames) const {
+    hand.finger_frames(f, motors_at(s), frames);
+    out.clear();
+    for (const auto& c : fingers[f].capsules) {
+      const robot::Transform t = palm_world * frames[c.frame];
+      out.push_back({t * c.a, t * c.b, c.radius});
+    }
+  }
+
+  void build_grid() {
+    robot::FrameList frames;
+    grid.resize(fingers.size());
+    for (std::size_t f = 0; f < fingers.size(); ++f) {
+      grid[f].resize(kGridSteps + 1);
+      for (int i = 0; i <= kGridSteps; ++i)
+        fk_segments(int(f), double(i) / kGridSteps, robot::Transform::Identity(), grid[f][i],
+                    frames);
+    }
+  }
+
+  void build_swept_sphere() {
+    std::vector<Vec3> pts;
+    double r = 0.0;
+    std::vector<Segment> seg;
+    robot::FrameList frames;
+    constexpr int kSteps = 100;
+    double vmax = 0.0;
+    for (int f = 0; f < hand.num_fingers(); ++f) {
+      vmax = std::max(vmax, fingers[f].speed);
+      for (int i = 0; i <= kSteps; ++i) {
+        finger_segments(f, double(i) / kSteps, robot::Transform::Identity(), seg, frames);
+        for (const auto& sg : seg) {
+          pts.push_back(sg.a);
+          pts.push_back(sg.b);
+          r = std::max(r, sg.radius);
+        }
+      }
+    }
+    for (const auto& b : palm) {
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 corner((k & 1 ? 1 : -1) * b.half.x(), (k & 2 ? 1 : -1) * b.half.y(),
+                          (k & 4 ? 1 : -1) * b.half.z());
+        pts.push_back(b.pose * corner);
+      }
+    }
+    Vec3 c = Vec3::Zero();
+    for (const auto& p : pts) c += p;
+    c /= double(pts.size());
+    double rad = 0.0;
+    for (const auto& p : pts) rad = std::max(rad, (p - c).norm());
+    swept_centre = c;
+    // Between samples a point moves at most vmax / (2 kSteps) from the nearer sample.
+    swept_radius = rad + r + vmax / (2.0 * kSteps);
+  }
+
+  // Pairs of fingers that come within reach of each other somewhere in [0, 1]²: a grid of
+  // (s_f, s_g) with the Lipschitz margin (V_f + V_g) h / 2 rules the others out for good.
+  void build_finger_pairs() {
+    constexpr int kGrid = 40;
+    const double h = 1.0 / kGrid;
+    std::vector<std::vector<std::vector<Segment>>> table(fingers.size());
+    robot::FrameList frames;
+    for (std::size_t f = 0; f < fingers.size(); ++f) {
+      table[f].resize(kGrid + 1);
+      for (int i = 0; i <= kGrid; ++i)
+        finger_segments(int(f), i * h, robot::Transform::Identity(), table[f][i], frames);
+    }
+    for (int f = 0; f < int(fingers.size()); ++f)
+      for (int g = f + 1; g < int(fingers.size()); ++g) {
+        const double margin = 0.5 * (fingers[f].speed + fingers[g].speed) * h;
+        bool can_touch = false;
+        for (int i = 0; i <= kGrid && !can_touch; ++i)
+          for (int j = 0; j <= kGrid && !can_touch; ++j)
+            can_touch = segments_distance(table[f][i], table[g][j]) <= margin;
+        if (can_touch) finger_pairs.emplace_back(f, g);
+      }
+  }
+
+  static double segments_distance(const std::vector<Segment>& p, const std::vector<Segment>& q) {
+    double d = kInf;
+    for (const auto& a : p)
+      for (const auto& b : q)
+        d = std::min(d, detail::segment_segment_distance(a.a, a.b, b.a, b.b) - a.radius - b.radius);
+    return d;
+  }
+
+  // --- distances to the object and the environment -----------------------------------------
+
+  // Exact FCL distance of a capsule to the object at `object` (object at identity, the capsule
+  // moved into the object frame: the order whose nearest points FCL gets right for meshes).
+  double capsule_object_exact(const Segment& s, const FclShape& caps, const Pose& object,
+                              bool signed_distance, Vec3* point_on_object = nullptr) const {
+    const Vec3 a = object.inverse_apply(s.a), b = object.inverse_apply(s.b);
+    const fcl::Transform3d tf = detail::capsule_transform(a, b);
+    if (signed_distance || point_on_object) {
+      std::array<Vec3, 2> near;
+      const double d = detail::signed_distance(object_geometry.get(), fcl::Transform3d::Identity(),
+                                               caps.get(), tf, &near);
+      if (point_on_object) *point_on_object = 0.5 * (near[0] + near[1]);
+      return d;
+    }
+    fcl::DistanceResultd res;
+    fcl::distance(object_geometry.get(), fcl::Transform3d::Identity(), caps.get(), tf,
+                  detail::distance_request(false, false), res);
+    return res.min_distance;
+  }
+
+  // Distance of a capsule to the object (≤ 0 when they overlap), or a lower bound when that is
+  // farther than kExactBelow. Convex primitives: the segment's distance to the solid, minimised
+  // along the segment (convex in t), minus the radius; meshes: FCL.
+  double capsule_object(const Segment& s, const FclShape& caps, const Pose& object) const {
+    const double bound =
+        detail::point_segment_distance(object.translation, s.a, s.b) - s.radius - object_radius;
+    if (bound > kExactBelow) return bound;
+    if (object_is_mesh) return capsule_object_exact(s, caps, object, false);
+    const Vec3 a = object.inverse_apply(s.a), b = object.inverse_apply(s.b);
+    return solid_distance(a, b) - s.radius;
+  }
+
+  // min over the segment a-b (object frame) of the distance to the solid primitive.
+  double solid_distance(const Vec3& a, const Vec3& b) const {
+    if (const auto* box = std::get_if<Box>(&model)) {
+      const Vec3 h = box->half_extents();
+      return detail::min_along_segment(
+          a, b, [&](const Vec3& p) { return (p.cwiseAbs() - h).cwiseMax(0.0).norm(); });
+    }
+    if (const auto* c = std::get_if<Cylinder>(&model)) {
+      const double r = c->radius(), h = 0.5 * c->height();
+      return detail::min_along_segment(
+          a, b, [&](const Vec3& p) { return detail::point_cylinder_distance(p, r, h); });
+    }
+    const double r = std::get<Sphere>(model).radius();
+    return std::max(detail::point_segment_distance(Vec3::Zero(), a, b) - r, 0.0);
+  }
+
+  double capsule_environment(const Segment& s, const FclShape& caps, const BoxModel& box) const {
+    (void)caps;
+    const Vec3 mid = 0.5 * (s.a + s.b);
+    const double bound =
+        detail::point_box_distance(mid, box.pose, box.half) - 0.5 * (s.b - s.a).norm() - s.radius;
+    if (bound > kExactBelow) return bound;
+    const Vec3 a = box.pose.inverse_apply(s.a), b = box.pose.inverse_apply(s.b);
+    const Vec3 h = box.half;
+    return detail::min_along_segment(
+               a, b, [&](const Vec3& p) { return (p.cwiseAbs() - h).cwiseMax(0.0).norm(); }) -
+           s.radius;
+  }
+
+  Nearest finger_nearest(int f, const std::vector<Segment>& seg, const Pose& object) const {
+    Nearest n;
+    for (std::size_t k = 0; k < seg.size(); ++k) {
+      const FclShape& caps = fingers[f].capsules[k].geometry;
+      const double d = capsule_object(seg[k], caps, object);
+      if (d < n.distance) n = {d, FingerStop::kObject};
+      for (const auto& e : environment) {
+        const double de = capsule_environment(seg[k], caps, e);
+        if (de < n.distance) n = {de, FingerStop::kEnvironment};
+      }
+    }
+    return n;
+  }
+
+  // Inside a mesh object (FCL sees a surface): the closest surface point's normal faces away.
+  bool inside_mesh(const Vec3& world_point, const Pose& object) const {
+    if (!object_is_mesh) return false;
+    const Vec3 p = object.inverse_apply(world_point);
+    const SurfacePoint c = std::get<TriangleMesh>(model).closest(p);
+    return (p - c.point).dot(c.normal) < 0.0;
+  }
+
+  // --- the closing ---------------------------------------------------------------------------
+
+  // The next parameter after s for a safe step `step`: rounded down onto the grid when that
+  // still advances (safe), else the next grid point (then checked, and bisected if in contact).
+  static double next_parameter(double s, double step) {
+    const double target = std::min(1.0, s + step);
+    const double down = std::floor(target * kGridSteps) / kGridSteps;
+    if (down > s) return down;
+    return std::min(1.0, (std::floor(s * kGridSteps + 1e-9) + 1.0) / kGridSteps);
+  }
+
+  // Bisection of (lo, hi] (lo free, hi in contact) down to the tolerance: on grid points while
+  // the bracket spans several, then by FK. `touching(s)` says whether s is in contact.
+  template <class Touching>
+  double bisect(double lo, double hi, Touching&& touching) const {
+    while (hi - lo > options.s_tolerance) {
+      double mid = 0.5 * (lo + hi);
+      const double on_grid = std::round(mid * kGridSteps) / kGridSteps;
+      if (on_grid > lo && on_grid < hi) mid = on_grid;
+      (touching(mid) ? hi : lo) = mid;
+    }
+    return lo;
+  }
+
+  // Closes finger f alone against the object and the environment from s = 0: conservative
+  // advancement, then bisection of the last step. Returns the stop parameter and its cause.
+  std::pair<double, FingerStop> close_finger(int f, const robot::Transform& palm_world,
+                                             const Pose& object, std::vector<Segment>& seg,
+                                             robot::FrameList& frames) const {
+    const double tol = options.s_tolerance, speed = fingers[f].speed;
+    if (speed <= 0.0) return {1.0, FingerStop::kNone};
+    double s = 0.0;
+    finger_segments(f, s, palm_world, seg, frames);
+    Nearest n = finger_nearest(f, seg, object);
+    if (n.distance <= 0.0) return {0.0, n.what};
+    (void)tol;
+    for (;;) {
+      const double s1 = next_parameter(s, n.distance / speed);
+      finger_segments(f, s1, palm_world, seg, frames);
+      const Nearest n1 = finger_nearest(f, seg, object);
+      if (n1.distance <= 0.0) {
+        // Contact inside (s, s1]: bisect to the tolerance, keep the last free configuration.
+        FingerStop what = n1.what;
+        const double lo = bisect(s, s1, [&](double mid) {
+          finger_segments(f, mid, palm_world, seg, frames);
+          const Nearest nm = finger_nearest(f, seg, object);
+          if (nm.distance <= 0.0) what = nm.what;
+          return nm.distance <= 0.0;
+        });
+        return {lo, what};
+      }
+      if (s1 >= 1.0) return {1.0, FingerStop::kNone};
+      s = s1;
+      n = n1;
+    }
+  }
+
+  // Fingers f and g at min(t, stop_f) and min(t, stop_g): the first t in [0, max stop) at which
+  // they touch, or +inf.
+  double first_finger_contact(int f, int g, const std::vector<double>& stop,
+                              const robot::Transform& palm_world, std::vector<Segment>& sf,
+                              std::vector<Segment>& sg, robot::FrameList& frames) const {
+    const double end = std::max(stop[f], stop[g]), tol = options.s_tolerance;
+    const auto gap = [&](double t) {
+      finger_segments(f, std::min(t, stop[f]), palm_world, sf, frames);
+      finger_segments(g, std::min(t, stop[g]), palm_world, sg, frames);
+      return segments_distance(sf, sg);
+    };
+    double t = 0.0, d = gap(0.0);
+    if (d <= 0.0) return kInf;  // touching in the open hand: not a closing event
+    while (t < end) {
+      const double v =
+          (t < stop[f] ? fingers[f].speed : 0.0) + (t < stop[g] ? fingers[g].speed : 0.0);
+      if (v <= 0.0) return kInf;
+      (void)tol;
+      const double t1 = std::min(end, next_parameter(t, d / v));
+      const double d1 = gap(t1);
+      if (d1 <= 0.0) return bisect(t, t1, [&](double mid) { return gap(mid) <= 0.0; });
+      t = t1;
+      d = d1;
+    }
+    return kInf;
+  }
+
+  GraspOutcome run(const Pose& palm_pose, const Pose& object, bool epsilon) const {
+    GraspOutcome out;
+    const int nf = hand.num_fingers();
+    out.finger_s.assign(nf, 0.0);
+    out.finger_stop.assign(nf, FingerStop::kNone);
+    out.motors = open;
+    const robot::Transform palm_world = palm_pose.isometry();
+
+    // Far from the whole swept hand: nothing can touch.
+    if ((palm_pose * swept_centre - object.translation).norm() > swept_radius + object_radius) {
+      out.failed = GraspTest::kNoContact;
+      return out;
+    }
+
+    // 1. Penetration of the open hand (and palm contacts).
+    std::vector<Segment> seg, seg2;
+    robot::FrameList frames;
+    const double pen_tol = options.penetration_tolerance;
+    const auto note_penetration = [&](double d, const std::string& body) {
+      if (-d > out.penetration_depth) {
+        out.penetration_depth = -d;
+        out.penetrating_body = body;
+      }
+    };
+    std::vector<Contact> palm_contacts;
+    for (const auto& b : palm) {
+      const Pose world = palm_pose * b.pose;
+      std::array<Vec3, 2> near;
+      const Pose rel = object.inverse() * world;
+      double d = detail::signed_distance(object_geometry.get(), fcl::Transform3d::Identity(),
+                                         b.geometry.get(), rel.isometry(), &near);
+      if (inside_mesh(world.translation, object)) d = std::min(d, -kInf);
+      note_penetration(d, b.name);
+      if (d <= options.contact_distance && d >= -pen_tol)
+        palm_contacts.push_back(
+            surface_contact(0.5 * (near[0] + near[1]), object, -1, b.name, 0.0, d));
+      for (const auto& e : environment) {
+        note_penetration(detail::signed_distance(e.geometry.get(), e.pose.isometry(),
+                                                 b.geometry.get(), world.isometry()),
+                         b.name + " / " + e.name);
+      }
+    }
+    for (int f = 0; f < nf; ++f) {
+      finger_segments(f, 0.0, palm_world, seg, frames);
+      for (std::size_t k = 0; k < seg.size(); ++k) {
+        const auto& caps = fingers[f].capsules[k];
+        if (detail::point_segment_distance(object.translation, seg[k].a, seg[k].b) - seg[k].radius -
+                object_radius <=
+            0.0) {
+          double d = object_is_mesh ? capsule_object_exact(seg[k], caps.geometry, object, true)
+                                    : capsule_object(seg[k], caps.geometry, object);
+          if (inside_mesh(0.5 * (seg[k].a + seg[k].b), object)) d = -kInf;
+          note_penetration(d, caps.name);
+        }
+        for (const auto& e : environment)
+          note_penetration(capsule_environment(seg[k], caps.geometry, e),
+                           caps.name + " / " + e.name);
+      }
+    }
+    if (out.penetration_depth > pen_tol) {
+      out.failed = GraspTest::kPenetration;
+      return out;
+    }
+
+    // 2. Each finger against the object and the environment, then against the other fingers.
+    for (int f = 0; f < nf; ++f) {
+      const auto [s, why] = close_finger(f, palm_world, object, seg, frames);
+      out.finger_s[f] = s;
+      out.finger_stop[f] = why;
+    }
+    for (int round = 0; round < nf; ++round) {
+      double first = kInf;
+      int ff = -1, gg = -1;
+      for (const auto& [f, g] : finger_pairs) {
+        const double t = first_finger_contact(f, g, out.finger_s, palm_world, seg, seg2, frames);
+        if (t < first) {
+          first = t;
+          ff = f;
+          gg = g;
+        }
+      }
+      if (ff < 0) break;
+      for (int x : {ff, gg})
+        if (out.finger_s[x] > first) {
+          out.finger_s[x] = first;
+          out.finger_stop[x] = FingerStop::kFinger;
+        }
+    }
+
+    // 3. Contacts with the object: the palm's, and every body of a finger that stopped on it.
+    out.contacts = palm_contacts;
+    for (int f = 0; f < nf; ++f) {
+      if (out.finger_stop[f] != FingerStop::kObject) continue;
+      finger_segments(f, out.finger_s[f], palm_world, seg, frames);
+      for (std::size_t k = 0; k < seg.size(); ++k) {
+        const auto& caps = fingers[f].capsules[k];
+        if (capsule_object(seg[k], caps.geometry, object) > options.contact_distance) continue;
+        Vec3 p;
+        const double d = capsule_object_exact(seg[k], caps.geometry, object, false, &p);
+        if (d > options.contact_distance) continue;
+        out.contacts.push_back(surface_contact(p, object, f, caps.name, out.finger_s[f], d));
+      }
+    }
+    // The motors to command: each at the largest stop of the fingers it drives.
+    for (int m = 0; m < hand.num_motors(); ++m) {
+      double s = 0.0;
+      for (int f = 0; f < nf; ++f)
+        for (int mm : spec.finger_motors[f])
+          if (mm == m) s = std::max(s, out.finger_s[f]);
+      out.motors[m] = open[m] + s * delta[m];
+    }
+    if (out.contacts.empty()) {
+      out.failed = GraspTest::kNoContact;
+      return out;
+    }
+    double first = kInf, last = -kInf;
+    for (const auto& c : out.contacts) {
+      first = std::min(first, c.s);
+      last = std::max(last, c.s);
+    }
+    out.timing_spread = last - first;
+
+    // 4. Force closure of all the contacts, then of those made within timing_window of the
+    // first one: the object must be held before a later finger arrives (header comment).
+    // Without `epsilon` only the verdict is computed (a linear programme, microseconds), not
+    // Qhull's ε (milliseconds).
+    const Vec3 centre = object * object_centre;
+    const auto contact_points = [&](double until) {
+      std::vector<ContactPoint> cp;
+      for (const auto& c : out.contacts)
+        if (c.s <= until) cp.push_back({c.point, c.normal});
+      return cp;
+    };
+    const auto all = contact_points(kInf);
+    if (epsilon) {
+      out.force_closure = evaluate_force_closure(all, centre, object_radius, options.friction);
+    } else {
+      out.force_closure.force_closure =
+          in_force_closure(all, centre, object_radius, options.friction);
+    }
+    if (!out.force_closure.force_closure) {
+      out.failed = GraspTest::kForceClosure;
+      return out;
+    }
+    if (out.timing_spread > options.timing_window &&
+        !in_force_closure(contact_points(first + options.timing_window), centre, object_radius,
+                          options.friction)) {
+      out.failed = GraspTest::kContactTiming;
+      return out;
+    }
+    out.success = true;
+    return out;
+  }
+
+  // The object surface point nearest to `object_frame_point` with its normal, in the world.
+  Contact surface_contact(const Vec3& object_frame_point, const Pose& object, int finger,
+                          const std::string& body, double s, double distance) const {
+    const SurfacePoint sp =
+        std::visit([&](const auto& sh) { return sh.closest(object_frame_point); }, model);
+    Contact c;
+    c.point = object * sp.point;
+    c.normal = object.rotation * sp.normal;
+    c.s = s;
+    c.finger = finger;
+    c.body = body;
+    c.distance = distance;
+    return c;
+  }
+};
+
+GraspSimulator::GraspSimulator(const robot::Hand& hand, const AnyShape& object,
+                               std::vector<EnvironmentBox> environment, SimulationOptions options)
+    : impl_(std::make_unique<Impl>(hand, object, std::move(environment), options)) {}
+GraspSimulator::~GraspSimulator() = default;
+GraspSimulator::GraspSimulator(GraspSimulator&&) noexcept = default;
+GraspSimulator& GraspSimulator::operator=(GraspSimulator&&) noexcept = default;
+
+GraspOutcome GraspSimulator::simulate(const Pose& palm, const Pose& object) const {
+  return impl_->run(palm, object, true);
+}
+bool GraspSimulator::succeeds(const Pose& palm, const Pose& object) const {
+  return impl_->run(palm, object, false).success;
+}
+const robot::Hand& GraspSimulator::hand() const { return impl_->hand; }
+const SimulationOptions& GraspSimulator::options() const { return impl_->options; }
+const std::vector<double>& GraspSimulator::finger_speed_bounds() const { return impl_->speeds; }
+
+}  // namespace ugrasp::grasp

@@ -1,0 +1,96 @@
+// Closed-form distances used as exact answers (capsule-capsule) or cheap lower bounds (before an
+// FCL query) by the closing simulation. Private to src/grasp/.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "ugrasp/core/pose.hpp"
+
+namespace ugrasp::grasp::detail {
+
+/// Distance from point p to segment a-b.
+inline double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+/// Distance between segments p0-p1 and q0-q1 (the closest pair of points, clamped to both
+/// segments; degenerate segments are points).
+inline double segment_segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0,
+                                       const Vec3& q1) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  constexpr double kTiny = 1e-18;
+  double s = 0.0, t = 0.0;
+  if (a <= kTiny && e <= kTiny) return r.norm();
+  if (a <= kTiny) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kTiny) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      // Closest point on the infinite lines, clamped to the first segment (parallel lines: any s).
+      s = denom > kTiny * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p0 + s * d1 - (q0 + t * d2)).norm();
+}
+
+/// Distance from point p to a solid box of half sides `half` at `pose` (0 inside).
+inline double point_box_distance(const Vec3& p, const Pose& pose, const Vec3& half) {
+  const Vec3 local = pose.inverse_apply(p);
+  return (local.cwiseAbs() - half).cwiseMax(0.0).norm();
+}
+
+/// min over t in [0, 1] of f(a + t (b - a)) for a convex f (the distance to a convex solid is
+/// convex along a line): golden-section search to |Δt| ≤ 1e-7 of the segment, then the better
+/// end point. Exact to ~1e-7 of the segment length times f's slope.
+template <class F>
+double min_along_segment(const Vec3& a, const Vec3& b, F&& f) {
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = 0.0, hi = 1.0;
+  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+  const Vec3 d = b - a;
+  double f1 = f(a + x1 * d), f2 = f(a + x2 * d);
+  double best = std::min(f(a), f(b));
+  if (d.squaredNorm() < 1e-24) return best;
+  while (hi - lo > 1e-7) {
+    if (f1 < f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - kInvPhi * (hi - lo);
+      f1 = f(a + x1 * d);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + kInvPhi * (hi - lo);
+      f2 = f(a + x2 * d);
+    }
+    if (f1 <= 0.0 || f2 <= 0.0) return 0.0;  // the segment enters the solid
+  }
+  return std::min({best, f1, f2});
+}
+
+/// Distance from p to a solid cylinder of radius r and half height h about the z axis.
+inline double point_cylinder_distance(const Vec3& p, double r, double h) {
+  const double dr = std::max(std::hypot(p.x(), p.y()) - r, 0.0);
+  const double dz = std::max(std::abs(p.z()) - h, 0.0);
+  return std::hypot(dr, dz);
+}
+
+}  // namespace ugrasp::grasp::detail
