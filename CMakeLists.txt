@@ -43,6 +43,7 @@ ugrasp_add_component(synth DEPS shape io)
 ugrasp_add_component(estimate DEPS shape PRIVATE_DEPS nlohmann_json::nlohmann_json)
 ugrasp_add_component(robot DEPS core PRIVATE_DEPS yaml-cpp)
 ugrasp_add_component(grasp DEPS shape robot estimate PRIVATE_DEPS fcl Qhull::qhull_r)
+ugrasp_add_component(plan DEPS grasp PRIVATE_DEPS ugrasp_ompl fcl)
 
 # The umbrella target users link: ugrasp::ugrasp.
 add_library(ugrasp INTERFACE)
