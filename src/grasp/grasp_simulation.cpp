@@ -60,7 +60,12 @@ struct CapsuleModel {
 
 struct FingerModel {
   std::vector<CapsuleModel> capsules;
-  double speed = 0.0;  // V_f: bound on |dp/ds| over every point of the finger (m per unit s)
+  double speed = 0.0;       // V_f: bound on |dp/ds| over every point of the finger (m per unit s)
+  std::vector<int> motors;  // the motors that move this finger (delta != 0)
+  std::vector<std::vector<int>> body_motors;  // per capsule: the motors that move it
+  // Per link j: dθ_j/ds contributed by each motor of `motors`, and the lever arm R_j.
+  std::vector<std::vector<double>> link_rates;
+  std::vector<double> levers;
 };
 
 struct BoxModel {
@@ -173,21 +178,69 @@ struct GraspSimulator::Impl {
       }
       const auto& links = f.chain.links();
       const int n = static_cast<int>(links.size());
-      double speed = 0.0;
+      const int fi = static_cast<int>(fingers.size());
+      for (int m : spec.finger_motors[fi])
+        if (delta[m] != 0.0) fm.motors.push_back(m);
       for (int j = 0; j < n; ++j) {
-        double rate = 0.0;
-        for (std::size_t m = 0; m < links[j].coupling.size(); ++m)
-          rate += links[j].coupling[m] * delta[static_cast<Eigen::Index>(m)];
+        std::vector<double> rates;
+        for (int m : fm.motors)
+          rates.push_back(m < int(links[j].coupling.size()) ? links[j].coupling[m] * delta[m]
+                                                            : 0.0);
         double lever = f.chain.tool().translation().norm() + max_radius;
         for (int k = j; k < n; ++k) lever += std::hypot(links[k].a, links[k].d);
-        speed += std::abs(rate) * lever;
+        fm.link_rates.push_back(std::move(rates));
+        fm.levers.push_back(lever);
       }
-      fm.speed = speed;
+      // A capsule on frame i moves with links 0..i-1: with every motor coupled to one of them.
+      for (const auto& c : fm.capsules) {
+        std::vector<int> moved_by;
+        for (std::size_t mi = 0; mi < fm.motors.size(); ++mi) {
+          bool moves = false;
+          for (int j = 0; j < std::min(c.frame, n); ++j)
+            moves = moves || fm.link_rates[j][mi] != 0.0;
+          if (moves) moved_by.push_back(int(mi));
+        }
+        fm.body_motors.push_back(std::move(moved_by));
+      }
+      std::vector<bool> all(fm.motors.size(), true);
+      fm.speed = speed_bound(fm, all);
       fingers.push_back(std::move(fm));
     }
   }
 
   robot::JointVector motors_at(double s) const { return open + s * delta; }
+
+  // V_f for the motors still running (running[i] for fm.motors[i]).
+  static double speed_bound(const FingerModel& fm, const std::vector<bool>& running) {
+    double v = 0.0;
+    for (std::size_t j = 0; j < fm.levers.size(); ++j) {
+      double rate = 0.0;
+      for (std::size_t i = 0; i < fm.motors.size(); ++i)
+        if (running[i]) rate += fm.link_rates[j][i];
+      v += std::abs(rate) * fm.levers[j];
+    }
+    return v;
+  }
+
+  // Capsules of finger f at parameter t when each of its motors stops at stop[i]
+  // (fm.motors[i]): on the grid while none has stopped before t.
+  void finger_segments_stopped(int f, double t, const std::vector<double>& stop,
+                               const robot::Transform& palm_world, std::vector<Segment>& out,
+                               robot::FrameList& frames) const {
+    const FingerModel& fm = fingers[f];
+    bool all_running = true;
+    for (double st : stop) all_running = all_running && st >= t;
+    if (all_running) return finger_segments(f, t, palm_world, out, frames);
+    robot::JointVector q = motors_at(t);
+    for (std::size_t i = 0; i < fm.motors.size(); ++i)
+      if (stop[i] < t) q[fm.motors[i]] = open[fm.motors[i]] + stop[i] * delta[fm.motors[i]];
+    hand.finger_frames(f, q, frames);
+    out.clear();
+    for (const auto& c : fm.capsules) {
+      const robot::Transform tr = palm_world * frames[c.frame];
+      out.push_back({tr * c.a, tr * c.b, c.radius});
+    }
+  }
 
   // Capsules of finger f at closing parameter s, world frame (from the grid when s is on it).
   void finger_segments(int f, double s, const robot::Transform& palm_world,
@@ -399,57 +452,131 @@ struct GraspSimulator::Impl {
     return lo;
   }
 
-  // Closes finger f alone against the object and the environment from s = 0: conservative
-  // advancement, then bisection of the last step. Returns the stop parameter and its cause.
-  std::pair<double, FingerStop> close_finger(int f, const robot::Transform& palm_world,
-                                             const Pose& object, std::vector<Segment>& seg,
-                                             robot::FrameList& frames) const {
-    const double tol = options.s_tolerance, speed = fingers[f].speed;
-    if (speed <= 0.0) return {1.0, FingerStop::kNone};
-    double s = 0.0;
-    finger_segments(f, s, palm_world, seg, frames);
-    Nearest n = finger_nearest(f, seg, object);
-    if (n.distance <= 0.0) return {0.0, n.what};
-    (void)tol;
-    for (;;) {
-      const double s1 = next_parameter(s, n.distance / speed);
-      finger_segments(f, s1, palm_world, seg, frames);
-      const Nearest n1 = finger_nearest(f, seg, object);
-      if (n1.distance <= 0.0) {
-        // Contact inside (s, s1]: bisect to the tolerance, keep the last free configuration.
-        FingerStop what = n1.what;
-        const double lo = bisect(s, s1, [&](double mid) {
-          finger_segments(f, mid, palm_world, seg, frames);
-          const Nearest nm = finger_nearest(f, seg, object);
-          if (nm.distance <= 0.0) what = nm.what;
-          return nm.distance <= 0.0;
-        });
-        return {lo, what};
-      }
-      if (s1 >= 1.0) return {1.0, FingerStop::kNone};
-      s = s1;
-      n = n1;
-    }
+  // The closing state of one finger: when each of its motors stopped (1 = never), and for each
+  // capsule the parameter at which it came to rest and what it rests on.
+  struct FingerState {
+    std::vector<double> motor_stop;
+    std::vector<double> body_stop;
+    std::vector<FingerStop> body_on;
+  };
+
+  // Whether capsule k still moves at t (one of its motors runs past t).
+  static bool body_moving(const FingerModel& fm, const FingerState& st, std::size_t k, double t) {
+    for (int mi : fm.body_motors[k])
+      if (st.motor_stop[mi] > t) return true;
+    return false;
   }
 
-  // Fingers f and g at min(t, stop_f) and min(t, stop_g): the first t in [0, max stop) at which
-  // they touch, or +inf.
-  double first_finger_contact(int f, int g, const std::vector<double>& stop,
+  // Nearest object or environment over the capsules of f that still move at t.
+  Nearest moving_nearest(int f, const FingerState& st, double t, const std::vector<Segment>& seg,
+                         const Pose& object, std::vector<Nearest>* per_body = nullptr) const {
+    Nearest n;
+    if (per_body) per_body->assign(seg.size(), Nearest{});
+    for (std::size_t k = 0; k < seg.size(); ++k) {
+      if (!body_moving(fingers[f], st, k, t)) continue;
+      const FclShape& caps = fingers[f].capsules[k].geometry;
+      Nearest nk{capsule_object(seg[k], caps, object), FingerStop::kObject};
+      for (const auto& e : environment) {
+        const double de = capsule_environment(seg[k], caps, e);
+        if (de < nk.distance) nk = {de, FingerStop::kEnvironment};
+      }
+      if (per_body) (*per_body)[k] = nk;
+      if (nk.distance < n.distance) n = nk;
+    }
+    return n;
+  }
+
+  // A capsule that touches at t stops every running motor that moves it: the motors that move
+  // only the capsules beyond it keep going (the distal tendon wraps the finger on after the
+  // proximal phalanx is blocked, as GraspIt!'s autoGrasp does per link).
+  void stop_bodies(int f, FingerState& st, double t, const std::vector<Nearest>& at) const {
+    const FingerModel& fm = fingers[f];
+    for (std::size_t k = 0; k < at.size(); ++k) {
+      if (at[k].distance > 0.0 || !body_moving(fm, st, k, t)) continue;
+      for (int mi : fm.body_motors[k]) st.motor_stop[mi] = std::min(st.motor_stop[mi], t);
+      if (options.stop_whole_finger)
+        for (double& m : st.motor_stop) m = std::min(m, t);
+      st.body_stop[k] = t;
+      st.body_on[k] = at[k].what;
+    }
+    // Capsules that no motor moves any more rest where they are.
+    for (std::size_t k = 0; k < at.size(); ++k)
+      if (st.body_on[k] == FingerStop::kNone && !body_moving(fm, st, k, t)) st.body_stop[k] = t;
+  }
+
+  // Closes finger f alone against the object and the environment from s = 0: conservative
+  // advancement with the speed bound of the motors still running, bisection of a step that
+  // ends in contact, then the touching capsules' motors stop and the others go on.
+  FingerState close_finger(int f, const robot::Transform& palm_world, const Pose& object,
+                           std::vector<Segment>& seg, robot::FrameList& frames) const {
+    const FingerModel& fm = fingers[f];
+    FingerState st{std::vector<double>(fm.motors.size(), 1.0),
+                   std::vector<double>(fm.capsules.size(), 1.0),
+                   std::vector<FingerStop>(fm.capsules.size(), FingerStop::kNone)};
+    std::vector<Nearest> per_body;
+    double s = 0.0;
+    for (int guard = 0; guard < 100000; ++guard) {
+      std::vector<bool> running(fm.motors.size());
+      bool any = false;
+      for (std::size_t i = 0; i < fm.motors.size(); ++i) any |= running[i] = st.motor_stop[i] > s;
+      if (!any) break;
+      finger_segments_stopped(f, s, st.motor_stop, palm_world, seg, frames);
+      const Nearest n = moving_nearest(f, st, s, seg, object, &per_body);
+      if (n.distance <= 0.0) {
+        stop_bodies(f, st, s, per_body);
+        continue;
+      }
+      const double speed = speed_bound(fm, running);
+      if (speed <= 0.0) break;
+      const double s1 = next_parameter(s, n.distance / speed);
+      finger_segments_stopped(f, s1, st.motor_stop, palm_world, seg, frames);
+      const Nearest n1 = moving_nearest(f, st, s1, seg, object, &per_body);
+      if (n1.distance <= 0.0) {
+        // Contact inside (s, s1]: bisect to the tolerance; the capsules touching at the upper
+        // end stop at the lower one, the last free configuration.
+        double hi = s1;
+        const double lo = bisect(s, s1, [&](double mid) {
+          finger_segments_stopped(f, mid, st.motor_stop, palm_world, seg, frames);
+          const bool touching = moving_nearest(f, st, mid, seg, object).distance <= 0.0;
+          if (touching) hi = mid;
+          return touching;
+        });
+        finger_segments_stopped(f, hi, st.motor_stop, palm_world, seg, frames);
+        moving_nearest(f, st, hi, seg, object, &per_body);
+        for (auto& nb : per_body)
+          if (nb.distance <= 0.0) nb.distance = 0.0;
+        stop_bodies(f, st, lo, per_body);
+        s = lo;
+        continue;
+      }
+      if (s1 >= 1.0) break;
+      s = s1;
+    }
+    return st;
+  }
+
+  // Fingers f and g, each with its motors' stops: the first t at which they touch, or +inf.
+  double first_finger_contact(int f, int g, const std::vector<FingerState>& st,
                               const robot::Transform& palm_world, std::vector<Segment>& sf,
                               std::vector<Segment>& sg, robot::FrameList& frames) const {
-    const double end = std::max(stop[f], stop[g]), tol = options.s_tolerance;
+    double end = 0.0;
+    for (int x : {f, g})
+      for (double m : st[x].motor_stop) end = std::max(end, m);
     const auto gap = [&](double t) {
-      finger_segments(f, std::min(t, stop[f]), palm_world, sf, frames);
-      finger_segments(g, std::min(t, stop[g]), palm_world, sg, frames);
+      finger_segments_stopped(f, t, st[f].motor_stop, palm_world, sf, frames);
+      finger_segments_stopped(g, t, st[g].motor_stop, palm_world, sg, frames);
       return segments_distance(sf, sg);
+    };
+    const auto speed = [&](int x, double t) {
+      std::vector<bool> running(fingers[x].motors.size());
+      for (std::size_t i = 0; i < running.size(); ++i) running[i] = st[x].motor_stop[i] > t;
+      return speed_bound(fingers[x], running);
     };
     double t = 0.0, d = gap(0.0);
     if (d <= 0.0) return kInf;  // touching in the open hand: not a closing event
     while (t < end) {
-      const double v =
-          (t < stop[f] ? fingers[f].speed : 0.0) + (t < stop[g] ? fingers[g].speed : 0.0);
+      const double v = speed(f, t) + speed(g, t);
       if (v <= 0.0) return kInf;
-      (void)tol;
       const double t1 = std::min(end, next_parameter(t, d / v));
       const double d1 = gap(t1);
       if (d1 <= 0.0) return bisect(t, t1, [&](double mid) { return gap(mid) <= 0.0; });
@@ -523,17 +650,15 @@ struct GraspSimulator::Impl {
       return out;
     }
 
-    // 2. Each finger against the object and the environment, then against the other fingers.
-    for (int f = 0; f < nf; ++f) {
-      const auto [s, why] = close_finger(f, palm_world, object, seg, frames);
-      out.finger_s[f] = s;
-      out.finger_stop[f] = why;
-    }
-    for (int round = 0; round < nf; ++round) {
+    // 2. Each finger against the object and the environment, then against the other fingers:
+    // fingers that touch each other stop every motor still running.
+    std::vector<FingerState> state(nf);
+    for (int f = 0; f < nf; ++f) state[f] = close_finger(f, palm_world, object, seg, frames);
+    for (int round = 0; round < 2 * nf; ++round) {
       double first = kInf;
       int ff = -1, gg = -1;
       for (const auto& [f, g] : finger_pairs) {
-        const double t = first_finger_contact(f, g, out.finger_s, palm_world, seg, seg2, frames);
+        const double t = first_finger_contact(f, g, state, palm_world, seg, seg2, frames);
         if (t < first) {
           first = t;
           ff = f;
@@ -541,34 +666,48 @@ struct GraspSimulator::Impl {
         }
       }
       if (ff < 0) break;
-      for (int x : {ff, gg})
-        if (out.finger_s[x] > first) {
-          out.finger_s[x] = first;
-          out.finger_stop[x] = FingerStop::kFinger;
+      for (int x : {ff, gg}) {
+        for (std::size_t k = 0; k < state[x].body_stop.size(); ++k)
+          if (body_moving(fingers[x], state[x], k, first)) {
+            state[x].body_stop[k] = first;
+            state[x].body_on[k] = FingerStop::kFinger;
+          }
+        for (double& m : state[x].motor_stop) m = std::min(m, first);
+      }
+    }
+    // Per finger: its first resting contact (what stopped it) and the last motor stop.
+    for (int f = 0; f < nf; ++f) {
+      double last = 0.0, first_contact = kInf;
+      for (double m : state[f].motor_stop) last = std::max(last, m);
+      for (std::size_t k = 0; k < state[f].body_on.size(); ++k)
+        if (state[f].body_on[k] != FingerStop::kNone && state[f].body_stop[k] < first_contact) {
+          first_contact = state[f].body_stop[k];
+          out.finger_stop[f] = state[f].body_on[k];
         }
+      out.finger_s[f] = state[f].motor_stop.empty() ? 0.0 : last;
     }
 
-    // 3. Contacts with the object: the palm's, and every body of a finger that stopped on it.
+    // 3. Contacts with the object: the palm's, and every finger capsule within contact_distance
+    // of it in the final configuration, at the parameter where it came to rest.
     out.contacts = palm_contacts;
     for (int f = 0; f < nf; ++f) {
-      if (out.finger_stop[f] != FingerStop::kObject) continue;
-      finger_segments(f, out.finger_s[f], palm_world, seg, frames);
+      finger_segments_stopped(f, 1.0, state[f].motor_stop, palm_world, seg, frames);
       for (std::size_t k = 0; k < seg.size(); ++k) {
         const auto& caps = fingers[f].capsules[k];
         if (capsule_object(seg[k], caps.geometry, object) > options.contact_distance) continue;
         Vec3 p;
         const double d = capsule_object_exact(seg[k], caps.geometry, object, false, &p);
         if (d > options.contact_distance) continue;
-        out.contacts.push_back(surface_contact(p, object, f, caps.name, out.finger_s[f], d));
+        out.contacts.push_back(surface_contact(p, object, f, caps.name, state[f].body_stop[k], d));
       }
     }
-    // The motors to command: each at the largest stop of the fingers it drives.
+    // The motors to command: each at its largest stop among the fingers it drives.
     for (int m = 0; m < hand.num_motors(); ++m) {
-      double s = 0.0;
+      double sm = 0.0;
       for (int f = 0; f < nf; ++f)
-        for (int mm : spec.finger_motors[f])
-          if (mm == m) s = std::max(s, out.finger_s[f]);
-      out.motors[m] = open[m] + s * delta[m];
+        for (std::size_t i = 0; i < fingers[f].motors.size(); ++i)
+          if (fingers[f].motors[i] == m) sm = std::max(sm, state[f].motor_stop[i]);
+      out.motors[m] = open[m] + sm * delta[m];
     }
     if (out.contacts.empty()) {
       out.failed = GraspTest::kNoContact;

@@ -59,6 +59,12 @@ struct SimulationOptions {
   double penetration_tolerance = 1e-3;
   /// Largest spread of the fingers' contact parameters (paper §4.1.2: 0.05). Range [0, 1].
   double timing_window = 0.05;
+  /// A contact stops every motor of its finger (the paper's "closes the fingers until contact",
+  /// read literally) instead of only the motors that move the touching body (the default: a
+  /// finger whose proximal phalanx is blocked goes on curling its distal phalanges with their
+  /// own motor, as a tendon-driven finger does and GraspIt!'s autoGrasp simulates; docs/grasp.md
+  /// measures both).
+  bool stop_whole_finger = false;
   FrictionModel friction;
 };
 
