@@ -7,7 +7,8 @@
 //                        linear constraints (chain.is_feasible) are checked with validity
 //   state validity       arm capsules and open hand vs the table and obstacles, and the
 //                        self-collision pairs of ReachCost, at a distance > clearance
-//   motion validity      OMPL's discrete checks every validity_resolution × the space's extent
+//   motion validity      discrete checks every validity_resolution × the space's extent (own
+//                        motion validator; OMPL's resolution is left at its default)
 //   objective            OMPL's MechanicalWorkOptimizationObjective with stateCost = c(q);
 //                        motion cost max(0, c(b) − c(a)) + 1e-5·|b − a|
 //   temperature          the paper's nFail_max = 150 (T-RRT's failures before T doubles) has no
@@ -86,10 +87,11 @@ struct ReachPlannerOptions {
   /// Largest tree-extension step (joint-space L2, rad); 0 = OMPL's automatic 0.2 × 0.175 × the
   /// space's extent for BiTRRT, 0.2 × extent for RRTConnect.
   double range = 0.0;
-  /// Motion checks every this fraction of the joint space's extent (OMPL's
-  /// setStateValidityCheckingResolution). Range (0, 0.1]; default 0.002: the iCub arm's extent
-  /// is 7.1 rad, so a check every 0.014 rad, i.e. at most ~9 mm of travel of the fingertips at
-  /// 0.65 m from the torso axis between checks.
+  /// Motions are checked every this fraction of the joint space's extent, by our own motion
+  /// validator (OMPL's setStateValidityCheckingResolution stays at its default: BiTRRT only
+  /// connects its trees within 10 x OMPL's longest valid segment). Range (0, 0.1]; default
+  /// 0.002: the iCub arm's extent is 5.9 rad, so a check every 0.012 rad, at most ~8 mm of
+  /// travel of a point 0.65 m from the torso axis between checks.
   double validity_resolution = 0.002;
   /// States are valid when every checked distance exceeds this (m). Range [0, 0.1]; default 0.
   double clearance = 0.0;

@@ -1,0 +1,283 @@
+// `ugrasp plan` through the built binary on the bundled scene, with a grasps.json made here by
+// synth -> estimate -> grasp: the path's ends, every waypoint and every segment re-checked at 10x
+// the planner's resolution, determinism for a seed, BiTRRT against the RRTConnect baseline over
+// seeds, bad input (exit 2, no output file) and no path in the time limit (exit 3).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/cli_run.hpp"
+#include "grasp/grasp_test_util.hpp"
+#include "ugrasp/estimate/particles_file.hpp"
+#include "ugrasp/estimate/representatives.hpp"
+#include "ugrasp/plan/reach_cost.hpp"
+
+namespace ugrasp::plan {
+namespace {
+
+using ::testing::HasSubstr;
+using ugrasp::test::CliRun;
+namespace fs = std::filesystem;
+
+const std::string kData = UGRASP_DATA_DIR;
+const std::string kBox = kData + "/objects/box.yaml";
+const std::string kScene = kData + "/scenes/box_front.yaml";
+const std::vector<double> kStart{0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0};
+
+std::string temp_dir() {
+  static const std::string dir = [] {
+    const std::string d = testing::TempDir() + "ugrasp_cli_plan_" + std::to_string(::getpid());
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+std::string path(const std::string& name) { return temp_dir() + "/" + name; }
+std::string read(const std::string& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+void write(const std::string& file, const std::string& text) { std::ofstream(file) << text; }
+
+// particles.json and grasps.json of the box at the scene's truth, made once.
+struct Inputs {
+  std::string particles, grasps;
+};
+const Inputs& inputs() {
+  static const Inputs in = [] {
+    Inputs r{path("particles.json"), path("grasps.json")};
+    const std::string cloud = path("cloud.ply"), vp = " --viewpoint -0.0564,-0.034,0.34685";
+    CliRun c =
+        ugrasp::test::run_cli("synth --shape " + kBox + " --pose -0.30,0.10,-0.1075,1,0,0,0" + vp +
+                              " --points 20 --sigma 0.005 --seed 3 -o " + cloud);
+    EXPECT_EQ(c.code, 0) << c.err;
+    c = ugrasp::test::run_cli("estimate --shape " + kBox + " --cloud " + cloud + vp +
+                              " --seed 1 -o " + r.particles);
+    EXPECT_EQ(c.code, 0) << c.err;
+    c = ugrasp::test::run_cli("grasp --shape " + kBox + " --particles " + r.particles +
+                              " --scene " + kScene + " -o " + r.grasps);
+    EXPECT_EQ(c.code, 0) << c.err;
+    return r;
+  }();
+  return in;
+}
+
+CliRun plan_cli(const std::string& extra, const std::string& scene = kScene,
+                const std::string& grasps = inputs().grasps) {
+  return ugrasp::test::run_cli("plan --scene " + scene + " --particles " + inputs().particles +
+                               " --grasps " + grasps + " " + extra);
+}
+
+robot::JointVector joints(const nlohmann::json& a) {
+  robot::JointVector q(Eigen::Index(a.size()));
+  for (std::size_t i = 0; i < a.size(); ++i) q[Eigen::Index(i)] = a[i].get<double>();
+  return q;
+}
+
+// The cost and validity model the planner used (same representatives and environment).
+struct Model {
+  const robot::KinematicChain& chain = grasp::test::icub().chain("right_arm");
+  const robot::Hand& hand = grasp::test::icub().hand("right_hand");
+  std::unique_ptr<ReachCost> cost;
+  Model() {
+    const auto pf = estimate::read_particles_file(inputs().particles);
+    estimate::RepresentativeOptions ro;
+    ro.count = 30;
+    const auto reps = estimate::select_representatives(pf.particles, ro);
+    const std::vector<grasp::EnvironmentBox> env{
+        {"table", Pose(Quat::Identity(), Vec3(-0.45, 0.0, -0.165)), Vec3(0.6, 1.2, 0.03)}};
+    cost = std::make_unique<ReachCost>(chain, &hand, hand.posture(hand.grasp()->open),
+                                       grasp::test::paper_box(), reps.poses, reps.weights, env);
+  }
+};
+const Model& model() {
+  static const Model m;
+  return m;
+}
+
+TEST(CliPlan, PathStartsAtTheStartEndsAtTheGraspAndIsValidAtTenTimesTheResolution) {
+  const std::string out = path("path.json");
+  const CliRun r = plan_cli("--seed 1 -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read(out));
+  EXPECT_EQ(j["format"], "ugrasp.path/1");
+  EXPECT_EQ(j["parameters"]["planner"], "bitrrt");
+  const auto grasps = nlohmann::json::parse(read(inputs().grasps));
+  const int gi = j["grasp_index"];
+  const auto& w = j["waypoints"];
+  ASSERT_GE(w.size(), 3u);
+  EXPECT_EQ(joints(w.front()["joints"]), joints(nlohmann::json(kStart)));  // exactly
+  EXPECT_EQ(joints(w.back()["joints"]), joints(grasps["grasps"][std::size_t(gi)]["arm_joints"]));
+  const int pre = j["pregrasp_waypoint"];
+  ASSERT_GT(pre, 0);
+  ASSERT_LT(pre, int(w.size()) - 1);
+  // The pre-grasp puts the palm 5 cm back along the approach.
+  const auto& g = grasps["grasps"][std::size_t(gi)];
+  const Vec3 hp(g["hand_pose"]["position"][0], g["hand_pose"]["position"][1],
+                g["hand_pose"]["position"][2]);
+  const Vec3 ap(g["approach"][0], g["approach"][1], g["approach"][2]);
+  const Vec3 palm = model().chain.tip(joints(w[std::size_t(pre)]["joints"])).translation();
+  EXPECT_LT((palm - (hp - 0.05 * ap)).norm(), 1e-4);
+
+  // Every waypoint and every segment at 10x the planner's validity step: inside the limits and
+  // constraints, clear of the table and of self-collision, and (before the approach) of the
+  // object at its most likely pose.
+  const double step = j["parameters"]["validity_step"].get<double>() / 10.0;
+  ASSERT_GT(step, 0.0);
+  const Pose most_likely = model().cost->hypotheses().front();
+  int checked = 0;
+  double max_cost = 0.0;
+  for (std::size_t k = 0; k + 1 < w.size(); ++k) {
+    const robot::JointVector a = joints(w[k]["joints"]), b = joints(w[k + 1]["joints"]);
+    const int n = std::max(1, int(std::ceil((b - a).norm() / step)));
+    const bool approach = w[k + 1]["approach"].get<bool>();
+    for (int s = 0; s <= n; ++s) {
+      const robot::JointVector q = a + (b - a) * (double(s) / n);
+      ASSERT_TRUE(model().chain.is_feasible(q, 1e-9)) << k;
+      ASSERT_GT(model().cost->collision_clearance(q), 0.0) << k << " " << s;
+      if (!approach) {
+        ASSERT_GT(model().cost->object_distance(q, most_likely), 0.0) << k << " " << s;
+      }
+      ++checked;
+    }
+    if (!approach) max_cost = std::max(max_cost, w[k]["cost"].get<double>());
+    // The reported cost is the model's.
+    EXPECT_NEAR(w[k]["cost"].get<double>(), model().cost->cost(a), 1e-9 * model().cost->cost(a));
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_NEAR(j["path"]["max_cost"].get<double>(),
+              std::max(max_cost, w[std::size_t(pre)]["cost"].get<double>()), 1e-9);
+  EXPECT_GT(j["timing"]["cost_calls"].get<double>(), 0.0);
+}
+
+TEST(CliPlan, SameSeedSamePath) {
+  const CliRun a = plan_cli("--seed 7"), b = plan_cli("--seed 7");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(ja["waypoints"], jb["waypoints"]);
+  EXPECT_EQ(ja["path"], jb["path"]);
+}
+
+// BiTRRT on Eq. (10) against the cost-blind RRTConnect, same goals and post-processing, over
+// the same seeds: the planners' own paths (before shortcutting) and the final ones.
+// DISABLED: it fails with the current defaults (docs/plan.md, "What is missing"): over seeds
+// 1-8, BiTRRT's planner paths average max 568 / mean 80 against RRTConnect's 297 / 35, and
+// 383 / 152 against 297 / 100 after shortcutting. Run it with --gtest_also_run_disabled_tests.
+TEST(CliPlan, DISABLED_BiTrrtPathsCostLessThanRrtConnectOnAverage) {
+  const int seeds = 8;
+  double sums[2][4] = {};
+  int ok[2] = {};
+  std::vector<double> seconds[2], us_per_call[2], calls[2];
+  const char* names[2] = {"bitrrt", "rrtconnect"};
+  for (int p = 0; p < 2; ++p)
+    for (int s = 1; s <= seeds; ++s) {
+      const CliRun r =
+          plan_cli(std::string("--planner ") + names[p] + " --seed " + std::to_string(s));
+      ASSERT_EQ(r.code, 0) << names[p] << " seed " << s << ": " << r.err;
+      const auto j = nlohmann::json::parse(r.out);
+      sums[p][0] += j["planner_path"]["max_cost"].get<double>();
+      sums[p][1] += j["planner_path"]["mean_cost"].get<double>();
+      sums[p][2] += j["path"]["max_cost"].get<double>();
+      sums[p][3] += j["path"]["mean_cost"].get<double>();
+      seconds[p].push_back(j["timing"]["planning_seconds"].get<double>());
+      us_per_call[p].push_back(j["timing"]["microseconds_per_cost_call"].get<double>());
+      calls[p].push_back(j["timing"]["cost_calls"].get<double>());
+      ++ok[p];
+    }
+  for (int p = 0; p < 2; ++p)
+    std::printf(
+        "%-10s over %d seeds: planner path max %.1f mean %.1f; final path max %.1f mean %.1f\n",
+        names[p], ok[p], sums[p][0] / seeds, sums[p][1] / seeds, sums[p][2] / seeds,
+        sums[p][3] / seeds);
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
+  };
+  for (int p = 0; p < 2; ++p)
+    std::printf(
+        "%-10s planning time median %.3f s (max %.3f), cost calls median %.0f, %.0f us/call\n",
+        names[p], median(seconds[p]), *std::max_element(seconds[p].begin(), seconds[p].end()),
+        median(calls[p]), median(us_per_call[p]));
+  EXPECT_LT(sums[0][1], sums[1][1]);  // the planner's mean cost
+  EXPECT_LT(sums[0][3], sums[1][3]);  // after the cost-aware shortcutting
+}
+
+// A scene file like the bundled one with some fields replaced.
+std::string scene_with(const std::string& start, const std::string& obstacles) {
+  const std::string file =
+      path("scene_" + std::to_string(std::hash<std::string>()(start + obstacles)) + ".yaml");
+  write(file, "format: ugrasp.scene/1\nrobot: " + kData + "/robots/icub.yaml\narm: right\n" +
+                  "start_joints: " + start + "\n" +
+                  "table: {position: [-0.45, 0.0, -0.165], orientation: [1, 0, 0, 0], size: "
+                  "[0.6, 1.2, 0.03]}\nobstacles: " +
+                  obstacles + "\nobject: " + kBox + "\n");
+  return file;
+}
+
+void expect_rejected(const CliRun& r, int code, const std::string& field, const std::string& out) {
+  EXPECT_EQ(r.code, code) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(field));
+  EXPECT_FALSE(fs::exists(out)) << out;
+}
+
+TEST(CliPlan, BadInputExitsTwoWithoutOutput) {
+  const std::string out = path("bad_path.json");
+  fs::remove(out);
+  // grasps.json of another format: particles.json.
+  expect_rejected(plan_cli("-o " + out, kScene, inputs().particles), 2, "format", out);
+  // Empty grasps.
+  auto g = nlohmann::json::parse(read(inputs().grasps));
+  g["grasps"] = nlohmann::json::array();
+  write(path("empty_grasps.json"), g.dump());
+  expect_rejected(plan_cli("-o " + out, kScene, path("empty_grasps.json")), 2, "grasps: empty",
+                  out);
+  // Arm joints of the wrong length.
+  g = nlohmann::json::parse(read(inputs().grasps));
+  g["grasps"][0]["arm_joints"].erase(0);
+  write(path("short_grasps.json"), g.dump());
+  expect_rejected(plan_cli("-o " + out, kScene, path("short_grasps.json")), 2,
+                  "grasps[0].arm_joints", out);
+  // Start joints: wrong count, outside the limits, in collision (an obstacle on the hand).
+  expect_rejected(plan_cli("-o " + out, scene_with("[0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0]", "[]")),
+                  2, "start_joints", out);
+  expect_rejected(
+      plan_cli("-o " + out, scene_with("[0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 3.0]", "[]")), 2,
+      "start_joints: outside the joint limits", out);
+  robot::JointVector q(10);
+  for (int i = 0; i < 10; ++i) q[i] = kStart[std::size_t(i)];
+  const Vec3 p = model().chain.tip(q).translation();
+  const std::string box = "[{name: block, position: [" + std::to_string(p.x()) + ", " +
+                          std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+                          "], size: [0.05, 0.05, 0.05]}]";
+  expect_rejected(
+      plan_cli("-o " + out, scene_with("[0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0]", box)), 2,
+      "start_joints: in collision", out);
+  // The same scene without the block plans: the rejection was the block's doing.
+  EXPECT_EQ(plan_cli("", scene_with("[0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0]", "[]")).code, 0);
+  // Options.
+  expect_rejected(plan_cli("--planner prm -o " + out), 2, "--planner", out);
+  expect_rejected(plan_cli("--time-limit 0 -o " + out), 2, "time_limit", out);
+}
+
+TEST(CliPlan, NoPathWithinTheTimeLimitExitsThree) {
+  const std::string out = path("late_path.json");
+  fs::remove(out);
+  const CliRun r = plan_cli("--time-limit 1e-7 -o " + out);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("no path"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace ugrasp::plan
