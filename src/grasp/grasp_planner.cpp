@@ -69,17 +69,25 @@ GraspPlan plan_grasps(const GraspProblem& pb, const GraspPlannerOptions& o) {
   parallel_for(candidates.size(), threads, [&](std::size_t i) {
     robot::IkOptions io = ik_options;
     io.seed = o.ik.seed + i;  // per-candidate stream: independent of the thread count
-    const robot::IkResult r = ik.solve(candidates[i].palm, io);
+    // One solution first (most poses need no other); more only when its arm collides.
+    io.solutions = 1;
+    robot::IkResult r = ik.solve(candidates[i].palm, io);
     if (!r.solved()) return;
     status[i] = Status::kColliding;
     const bool hand_hits = touches_environment(posed_hand(*hand, candidates[i].palm, open),
                                                pb.environment, o.clearance);
     if (hand_hits) return;
-    for (const auto& s : r.solutions) {
-      if (touches_environment(posed_chain(*chain, s.joints), pb.environment, o.clearance)) continue;
-      status[i] = Status::kFeasible;
-      joints[i] = s.joints;
-      return;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const auto& s : r.solutions) {
+        if (touches_environment(posed_chain(*chain, s.joints), pb.environment, o.clearance))
+          continue;
+        status[i] = Status::kFeasible;
+        joints[i] = s.joints;
+        return;
+      }
+      if (pass > 0 || o.ik.solutions <= 1) return;
+      io.solutions = o.ik.solutions;
+      r = ik.solve(candidates[i].palm, io);
     }
   });
   std::vector<std::size_t> feasible;

@@ -374,6 +374,20 @@ struct GraspSimulator::Impl {
     if (bound > kExactBelow) return bound;
     if (object_is_mesh) return capsule_object_exact(s, caps, object, false);
     const Vec3 a = object.inverse_apply(s.a), b = object.inverse_apply(s.b);
+    // Tighter bounds before the exact search: a cylinder lies inside the capsule of its radius
+    // about its axis segment; a box's distance from the segment's midpoint, less half the
+    // segment.
+    if (const auto* c = std::get_if<Cylinder>(&model)) {
+      const Vec3 h(0.0, 0.0, 0.5 * c->height());
+      const double axis_bound =
+          detail::segment_segment_distance(a, b, -h, h) - c->radius() - s.radius;
+      if (axis_bound > kExactBelow) return axis_bound;
+    } else if (const auto* box = std::get_if<Box>(&model)) {
+      const double box_bound =
+          detail::point_box_distance(0.5 * (a + b), Pose(), box->half_extents()) -
+          0.5 * (b - a).norm() - s.radius;
+      if (box_bound > kExactBelow) return box_bound;
+    }
     return solid_distance(a, b) - s.radius;
   }
 

@@ -56,8 +56,8 @@ inline double point_box_distance(const Vec3& p, const Pose& pose, const Vec3& ha
 }
 
 /// min over t in [0, 1] of f(a + t (b - a)) for a convex f (the distance to a convex solid is
-/// convex along a line): golden-section search to |Δt| ≤ 1e-7 of the segment, then the better
-/// end point. Exact to ~1e-7 of the segment length times f's slope.
+/// convex along a line): golden-section search to |Δt| ≤ 1e-5 of the segment, then the better
+/// end point. Within 1e-5 of the segment length (0.3 µm on a phalanx) times f's slope.
 template <class F>
 double min_along_segment(const Vec3& a, const Vec3& b, F&& f) {
   constexpr double kInvPhi = 0.6180339887498949;
@@ -67,7 +67,7 @@ double min_along_segment(const Vec3& a, const Vec3& b, F&& f) {
   double f1 = f(a + x1 * d), f2 = f(a + x2 * d);
   double best = std::min(f(a), f(b));
   if (d.squaredNorm() < 1e-24) return best;
-  while (hi - lo > 1e-7) {
+  while (hi - lo > 1e-5) {
     if (f1 < f2) {
       hi = x2;
       x2 = x1;
@@ -88,9 +88,9 @@ double min_along_segment(const Vec3& a, const Vec3& b, F&& f) {
 
 /// Distance from p to a solid cylinder of radius r and half height h about the z axis.
 inline double point_cylinder_distance(const Vec3& p, double r, double h) {
-  const double dr = std::max(std::hypot(p.x(), p.y()) - r, 0.0);
+  const double dr = std::max(std::sqrt(p.x() * p.x() + p.y() * p.y()) - r, 0.0);
   const double dz = std::max(std::abs(p.z()) - h, 0.0);
-  return std::hypot(dr, dz);
+  return std::sqrt(dr * dr + dz * dz);
 }
 
 }  // namespace ugrasp::grasp::detail

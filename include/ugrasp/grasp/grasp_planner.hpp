@@ -34,11 +34,16 @@ struct GraspPlannerOptions {
   HandPoseOptions poses;
   SimulationOptions simulation;
   estimate::RepresentativeOptions representatives;
-  /// IK per hand pose: up to `solutions` distinct arm configurations are tried in turn and the
-  /// first collision-free one is kept (the paper keeps several IK solutions, Figs. 14, 17).
+  /// IK per hand pose: one solution, and when its arm collides up to `solutions` distinct arm
+  /// configurations in turn; the first collision-free one is kept (the paper keeps several IK
+  /// solutions, Figs. 14, 17). max_attempts 24 instead of the solver's 48: most candidates are
+  /// unreachable (from below, behind, or with the wrist beyond its limits) and each costs every
+  /// start; on 5000 reachable near-limit iCub poses no solve needed more than 26 starts and
+  /// 99.8 % at most 16 (docs/robot.md).
   robot::IkOptions ik = [] {
     robot::IkOptions o;
     o.solutions = 3;
+    o.max_attempts = 24;
     return o;
   }();
   /// Arm and open hand must stay at least this far from the table and obstacles (m), >= 0.
