@@ -44,4 +44,24 @@ inline CliRun run_cli(const std::string& args, const std::string& cwd = "") {
   return r;
 }
 
+/// A directory for one test binary's files: <gtest temp dir>/<prefix>_<pid>, created once.
+inline const std::string& test_dir(const std::string& prefix) {
+  static const std::string dir = [&] {
+    const std::string d = testing::TempDir() + prefix + "_" + std::to_string(::getpid());
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+/// The whole file, or "" when it cannot be read.
+inline std::string read_text(const std::string& file) {
+  std::ifstream in(file);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+inline void write_text(const std::string& file, const std::string& text) {
+  std::ofstream(file) << text;
+}
+
 }  // namespace ugrasp::test
