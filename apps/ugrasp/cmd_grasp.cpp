@@ -30,6 +30,7 @@ struct GraspArgs {
   std::string shape, particles, scene, output;
   std::string mode = "robust";
   std::string representatives = "200", threads = "0", seed = "1";
+  SimulationArgs simulation;
 };
 
 ordered_json plan_json(const grasp::GraspPlan& plan, const GraspArgs& a,
@@ -56,7 +57,8 @@ ordered_json plan_json(const grasp::GraspPlan& plan, const GraspArgs& a,
                        {"timing_window", sim.timing_window},
                        {"mu", sim.friction.mu},
                        {"cone_edges", sim.friction.cone_edges},
-                       {"soft_finger", sim.friction.soft_finger}}},
+                       {"soft_finger", sim.friction.soft_finger},
+                       {"stop_whole_finger", sim.stop_whole_finger}}},
                      {"ik", {{"solutions", o.ik.solutions}, {"max_attempts", o.ik.max_attempts}}},
                      {"clearance", o.clearance},
                      {"threads", o.threads}};
@@ -110,6 +112,7 @@ int run_grasp(const GraspArgs& a) {
       static_cast<int>(io::parse_count(a.representatives, 1, 100000, "--representatives"));
   o.threads = static_cast<unsigned>(io::parse_count(a.threads, 0, 1024, "--threads"));
   o.representatives.seed = io::parse_count(a.seed, 0, UINT64_MAX, "--seed");
+  o.simulation = a.simulation.resolve();
   io::check_output_path(a.output.empty() || a.output == "-" ? "" : a.output);
 
   // 2. Inputs: scene (robot, arm, table), shape, particles and their shape echo.
@@ -149,11 +152,13 @@ int run_grasp(const GraspArgs& a) {
 
 struct CheckArgs {
   std::string shape, object_pose, hand_pose, scene, output;
+  SimulationArgs simulation;
 };
 
 int run_grasp_check(const CheckArgs& a) {
   const Pose object = io::parse_pose(a.object_pose, "--object-pose");
   const Pose palm = io::parse_pose(a.hand_pose, "--hand-pose");
+  const grasp::SimulationOptions options = a.simulation.resolve();
   io::check_output_path(a.output.empty() || a.output == "-" ? "" : a.output);
   const AnyShape shape = io::load_shape(a.shape, "--shape");
   std::vector<grasp::EnvironmentBox> env;
@@ -172,7 +177,7 @@ int run_grasp_check(const CheckArgs& a) {
       throw InputError(model.file, "hands." + hand_name + ".grasp: missing (give --scene)");
   }
   const robot::Hand& hand = model.hand(hand_name);
-  const grasp::GraspSimulator sim(hand, shape, env);
+  const grasp::GraspSimulator sim(hand, shape, env, options);
   const grasp::GraspOutcome outcome = sim.simulate(palm, object);
   ordered_json j;
   j["format"] = "ugrasp.grasp_check/1";
@@ -202,6 +207,7 @@ CommandRegistration reg_grasp(
       app.add_option("--seed", args->seed, "Seed of the representatives' draws (1)");
       app.add_option("--threads", args->threads, "Worker threads, 0 = all cores (0)");
       app.add_option("-o,--output", args->output, "grasps.json (default: stdout)");
+      args->simulation.add_to(app);
       return [args] { return run_grasp(*args); };
     },
     40);
@@ -218,6 +224,7 @@ CommandRegistration reg_check(
                      "Scene YAML: robot, hand (arm) and the table/obstacles (default: the "
                      "bundled iCub's right hand, no environment)");
       app.add_option("-o,--output", args->output, "Result JSON (default: stdout)");
+      args->simulation.add_to(app);
       return [args] { return run_grasp_check(*args); };
     },
     41);

@@ -2,6 +2,7 @@
 // the JSON of a simulated grasp. Included only by the grasp commands (nlohmann/json inside).
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -10,12 +11,46 @@
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/grasp/grasp_simulation.hpp"
 #include "ugrasp/io/json.hpp"
+#include "ugrasp/io/parse.hpp"
 #include "ugrasp/io/scene_file.hpp"
 #include "ugrasp/robot/model.hpp"
 
 namespace ugrasp::cli {
 
 using ordered_json = nlohmann::ordered_json;
+
+/// The simulation options a user may change on the command line, as typed.
+struct SimulationArgs {
+  std::string mu, timing_window;
+  bool soft_finger = false, stop_whole_finger = false;
+
+  void add_to(CLI::App& app) {
+    app.add_option("--mu", mu, "Coulomb friction coefficient, (0, 2] (0.5)");
+    app.add_option("--timing-window", timing_window,
+                   "Contacts within this of the first must hold the object, [0, 1] (0.05)");
+    app.add_flag("--soft-finger", soft_finger, "Soft-finger contacts (torsional friction)");
+    app.add_flag("--stop-whole-finger", stop_whole_finger,
+                 "A contact stops all of its finger's motors (default: only those moving it)");
+  }
+
+  /// The library defaults with what was given; out-of-range values are InputError.
+  grasp::SimulationOptions resolve() const {
+    grasp::SimulationOptions o;
+    if (!mu.empty()) {
+      o.friction.mu = io::parse_number(mu, "--mu");
+      if (!(o.friction.mu > 0.0 && o.friction.mu <= 2.0))
+        throw InputError("--mu", "must be in (0, 2] (got " + mu + ")");
+    }
+    if (!timing_window.empty()) {
+      o.timing_window = io::parse_number(timing_window, "--timing-window");
+      if (!(o.timing_window >= 0.0 && o.timing_window <= 1.0))
+        throw InputError("--timing-window", "must be in [0, 1] (got " + timing_window + ")");
+    }
+    o.friction.soft_finger = soft_finger;
+    o.stop_whole_finger = stop_whole_finger;
+    return o;
+  }
+};
 
 /// The robot of a scene with its arm chain and hand, checked: the scene's `arm: right` names
 /// chain "right_arm" and hand "right_hand", which must exist and the hand must have a grasp block.

@@ -190,6 +190,8 @@ TEST(CliGrasp, BadParticlesFiles) {
                   "shape_description");
   expect_rejected(grasp("-o " + out + " --mode fancy"), out, "--mode");
   expect_rejected(grasp("-o " + out + " --representatives 0"), out, "--representatives");
+  expect_rejected(grasp("-o " + out + " --mu 0"), out, "--mu");
+  expect_rejected(grasp("-o " + out + " --timing-window 1.5"), out, "--timing-window");
 }
 
 TEST(CliGrasp, BadScenesAndRobots) {
