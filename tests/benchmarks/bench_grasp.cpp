@@ -8,7 +8,7 @@
 // (GraspSimulator::succeeds), single thread, over every hand pose sample_hand_poses gives at
 // that pose (default options; one iteration = each pose once, so the mean covers the whole mix
 // of outcomes), no environment (the planner drops the poses whose open hand touches the table
-// before it simulates). Counters: per_call (time per simulation), the poses and the fraction of
+// before it simulates). Counters: per_call (CPU time per simulation), the poses and the fraction of
 // each outcome (simulate() once per pose, outside the timing). BM_Simulate_<object>: the same with
 // every detail (contacts, ε with Qhull).
 //
@@ -18,8 +18,8 @@
 // iCub left eye), made once before timing. Counters: sampled, unreachable, colliding and scored
 // hand poses, and the simulations run (scored × (K + 1): K binary ones each and one full one at
 // the most likely pose). BM_ScoreAllPoses_Box: Eq. (7) for all 144 poses × 200 representatives
-// (target: <= 1 s on 2 cores). BM_Representatives: select_representatives (K = 200) on that
-// particle set.
+// (target: <= 1 s on 2 cores; per_sim is wall time per simulation). BM_Representatives:
+// select_representatives (K = 200) on that particle set.
 //
 // Run with --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians.
 #include <benchmark/benchmark.h>
@@ -115,7 +115,8 @@ void outcome_counters(benchmark::State& state, const SimulationCase& c) {
 }
 
 // One iteration simulates every sampled pose once, so the mean covers the whole mix whatever
-// the iteration count; per_call is the time per simulation.
+// the iteration count; per_call is the CPU time per simulation (a rate counter divides by CPU
+// time unless the benchmark uses real time).
 void per_call_counters(benchmark::State& state, const SimulationCase& c) {
   outcome_counters(state, c);
   state.counters["per_call"] = benchmark::Counter(
