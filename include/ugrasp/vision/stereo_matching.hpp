@@ -1,0 +1,100 @@
+// Sparse stereo matching and triangulation (paper §5.1): features in both images, epipolar
+// matching with the calibration, 3-D points in the left camera frame.
+//
+//   1. Features (SIFT by default; ORB or AKAZE) are detected and described in each image,
+//      optionally only inside a mask (non-zero pixels) and a rectangle (ROI).
+//   2. Keypoints are undistorted (undistort_pixels). For each left feature, the candidates are
+//      the right features within `epipolar_tolerance` (1.5 px, §5.1) of its epipolar line F·x_l
+//      in the right image (F from M1, M2, R, T; calibration.hpp); the match is the candidate
+//      with the nearest descriptor (L2 for SIFT, Hamming for ORB and AKAZE). A left feature with
+//      no candidate has no match; several left features may match one right feature, as in the
+//      paper.
+//   3. Optional, off by default to stay with the paper: Lowe's ratio test (nearest / second
+//      nearest candidate distance < ratio; a lone candidate passes) and a left-right check (the
+//      left feature must also be the nearest descriptor among the left features whose pairing
+//      with that right feature passes the same epipolar test).
+//   4. The matches are triangulated (triangulation.hpp) with its depth and reprojection tests.
+//
+// Thread-safety: reentrant (OpenCV may use its own threads inside). Lifetime: the images and
+// masks are only read during the call.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ugrasp/vision/calibration.hpp"
+#include "ugrasp/vision/image.hpp"
+#include "ugrasp/vision/triangulation.hpp"
+
+namespace ugrasp::vision {
+
+enum class FeatureType { kSift, kOrb, kAkaze };
+
+/// "sift", "orb", "akaze" -> the type; anything else throws InputError(where, ...).
+FeatureType parse_feature_type(const std::string& text, const std::string& where);
+const char* feature_type_name(FeatureType type);
+
+/// Pixel rectangle [x, x + width) × [y, y + height).
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+/// One image of the pair with where to look for features.
+struct StereoView {
+  GrayImageView image;
+  /// Features only where mask != 0; same size as the image. Empty: everywhere.
+  GrayImageView mask;
+  /// Features only inside this rectangle (within the image). Combined with the mask.
+  std::optional<PixelRect> roi;
+};
+
+struct StereoMatchOptions {
+  FeatureType features = FeatureType::kSift;
+  /// Largest distance of a right feature from the left feature's epipolar line (px, in the
+  /// undistorted right image). Range > 0; default 1.5 px (paper §5.1).
+  double epipolar_tolerance = 1.5;
+  /// Lowe's ratio test threshold in (0, 1]; 0 (the default, as in the paper) turns it off.
+  /// Lowe (IJCV 2004) recommends 0.8 for SIFT.
+  double ratio = 0.0;
+  /// Keep only matches whose left feature is also the right feature's best left candidate.
+  /// Default off (paper §5.1 has no such check).
+  bool left_right_check = false;
+  /// Strongest features kept per image (by detector response). 0 (the default): SIFT and AKAZE
+  /// keep all, ORB keeps 5000 (its own default of 500 is too sparse for a cloud).
+  int max_features = 0;
+  TriangulationOptions triangulation;
+};
+
+struct StereoMatch {
+  Vec2 left, right;               // keypoint positions as detected (distorted pixels)
+  std::size_t left_feature = 0;   // index into StereoMatchResult::keypoints_left
+  std::size_t right_feature = 0;  // index into keypoints_right
+  double descriptor_distance = 0;
+  double epipolar_distance = 0;  // px, in the undistorted right image
+};
+
+struct StereoMatchResult {
+  std::vector<Vec2> keypoints_left, keypoints_right;  // every feature detected (pixels)
+  std::size_t left_with_candidates = 0;  // left features with >= 1 right feature on the line
+  std::size_t rejected_ratio = 0;        // by the ratio test
+  std::size_t rejected_left_right = 0;   // by the left-right check
+  std::vector<StereoMatch> matches;      // what survived the epipolar test (and the options)
+  /// Points for matches[triangulation.index[k]], left camera frame, metres.
+  Triangulation triangulation;
+};
+
+/// Matches and triangulates one stereo pair. Throws InputError when an image is empty or its
+/// size differs from the calibration's, a mask's size differs from its image's, an ROI leaves
+/// the image, or an option is out of range ("left image", "right mask", "roi", option names).
+StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
+                               const StereoCalibration& calibration,
+                               const StereoMatchOptions& options = {});
+
+/// The same on two image files (read_gray_image), over the whole images.
+StereoMatchResult match_stereo(const std::string& left_path, const std::string& right_path,
+                               const StereoCalibration& calibration,
+                               const StereoMatchOptions& options = {});
+
+}  // namespace ugrasp::vision
