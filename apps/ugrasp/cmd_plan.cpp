@@ -40,10 +40,13 @@ plan::ReachPlannerOptions options_from(const PlanArgs& a) {
   plan::ReachPlannerOptions o;
   if (a.planner == "bitrrt")
     o.planner = plan::PlannerKind::kBiTrrt;
+  else if (a.planner == "ompl-bitrrt")
+    o.planner = plan::PlannerKind::kOmplBiTrrt;
   else if (a.planner == "rrtconnect")
     o.planner = plan::PlannerKind::kRrtConnect;
   else
-    throw InputError("--planner", "must be bitrrt or rrtconnect (got '" + a.planner + "')");
+    throw InputError("--planner",
+                     "must be bitrrt, ompl-bitrrt or rrtconnect (got '" + a.planner + "')");
   const auto number = [](const std::string& text, double& out, const char* what) {
     if (!text.empty()) out = io::parse_number(text, what);
   };
@@ -199,6 +202,16 @@ ordered_json path_json(const plan::ReachPath& r, const PlanArgs& a,
   j["planner_path"] = stats_json(r.raw_stats);
   j["planner_path"]["states"] = r.raw_states;
   j["shortcuts"] = {{"tried", r.shortcuts_tried}, {"accepted", r.shortcuts_accepted}};
+  if (r.tree.valid)
+    j["search"] = {{"iterations", r.tree.iterations},
+                   {"start_nodes", r.tree.start_nodes},
+                   {"goal_nodes", r.tree.goal_nodes},
+                   {"transition_tests", r.tree.transition_tests},
+                   {"transition_failures", r.tree.transition_failures},
+                   {"uphill_accepted", r.tree.uphill_accepted},
+                   {"final_temperature", r.tree.final_temperature},
+                   {"min_temperature", r.tree.min_temperature},
+                   {"max_temperature", r.tree.max_temperature}};
   j["timing"] = {{"planning_seconds", r.planning_seconds},
                  {"postprocess_seconds", r.postprocess_seconds},
                  {"total_seconds", r.total_seconds},
@@ -255,8 +268,10 @@ CommandRegistration reg_plan(
           ->required();
       app.add_option("--grasps", args->grasps, "grasps.json of ugrasp grasp (best first)")
           ->required();
-      app.add_option("--planner", args->planner,
-                     "bitrrt (cost-aware, the paper's) or rrtconnect (cost-blind baseline)");
+      app.add_option(
+          "--planner", args->planner,
+          "bitrrt (cost-aware, the paper's), ompl-bitrrt (OMPL's, goal tree tested along the "
+          "path) or rrtconnect (cost-blind baseline)");
       app.add_option("--time-limit", args->time_limit,
                      "Planning time limit, s in (0, 3600]; " + def(d.time_limit));
       app.add_option("--seed", args->seed,

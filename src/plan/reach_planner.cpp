@@ -2,6 +2,8 @@
 // shortcutting and the path's statistics.
 #include "ugrasp/plan/reach_planner.hpp"
 
+#include "bitrrt.hpp"
+
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
@@ -28,7 +30,15 @@
 namespace ugrasp::plan {
 
 const char* to_string(PlannerKind kind) {
-  return kind == PlannerKind::kBiTrrt ? "bitrrt" : "rrtconnect";
+  switch (kind) {
+    case PlannerKind::kBiTrrt:
+      return "bitrrt";
+    case PlannerKind::kOmplBiTrrt:
+      return "ompl-bitrrt";
+    case PlannerKind::kRrtConnect:
+      break;
+  }
+  return "rrtconnect";
 }
 
 namespace {
@@ -482,7 +492,17 @@ ReachPath plan_reach(const ReachProblem& pb, const ReachPlannerOptions& o) {
   pdef->setOptimizationObjective(std::make_shared<ReachObjective>(si, cache));
 
   ob::PlannerPtr planner;
+  std::shared_ptr<detail::GrowthBiTrrt> growth;
   if (o.planner == PlannerKind::kBiTrrt) {
+    growth = std::make_shared<detail::GrowthBiTrrt>(si);
+    growth->temp_change_factor = std::log(2.0) / o.bitrrt.nfail_max;
+    growth->init_temperature = o.bitrrt.init_temperature;
+    growth->frontier_threshold = o.bitrrt.frontier_threshold;
+    growth->frontier_node_ratio = o.bitrrt.frontier_node_ratio;
+    growth->cost_threshold = o.bitrrt.cost_threshold;
+    growth->range = o.range;
+    planner = growth;
+  } else if (o.planner == PlannerKind::kOmplBiTrrt) {
     auto p = std::make_shared<og::BiTRRT>(si);
     p->setTempChangeFactor(std::log(2.0) / o.bitrrt.nfail_max);
     p->setInitTemperature(o.bitrrt.init_temperature);
@@ -502,6 +522,19 @@ ReachPath plan_reach(const ReachProblem& pb, const ReachPlannerOptions& o) {
   const ob::PlannerStatus status =
       planner->solve(ob::timedPlannerTerminationCondition(o.time_limit));
   out.planning_seconds = seconds_since(tp);
+  if (growth) {
+    const auto& g = growth->stats();
+    out.tree = {true,
+                g.iterations,
+                g.start_nodes,
+                g.goal_nodes,
+                g.transition_tests,
+                g.transition_failures,
+                g.uphill_accepted,
+                g.final_temperature,
+                g.min_temperature,
+                g.max_temperature};
+  }
   if (status != ob::PlannerStatus::EXACT_SOLUTION)
     throw NoSolution("no path to grasps[" + std::to_string(out.grasp_index) + "] within " +
                      std::to_string(o.time_limit) + " s (" + planner->getName() + ": " +

@@ -1,7 +1,7 @@
 // The reaching motion of paper §4.2: a path of the arm chain from the start joints to a chosen
 // grasp that stays away from where the object might be (Eq. 10, plan/reach_cost.hpp) and from
-// the known obstacles, planned with OMPL's bidirectional T-RRT (BiTRRT, Devaurs, Siméon, Cortés,
-// ICRA 2013; the paper's [16], [17]).
+// the known obstacles, planned with a bidirectional T-RRT (BiT-RRT, Devaurs, Siméon, Cortés,
+// ICRA 2013; T-RRT: Jaillet, Cortés, Siméon, T-RO 2010) built on OMPL.
 //
 //   configuration space  RealVectorStateSpace(n), bounds = the chain's joint box; the chain's
 //                        linear constraints (chain.is_feasible) are checked with validity
@@ -11,6 +11,16 @@
 //                        motion validator; OMPL's resolution is left at its default)
 //   objective            OMPL's MechanicalWorkOptimizationObjective with stateCost = c(q);
 //                        motion cost max(0, c(b) − c(a)) + 1e-5·|b − a|
+//   transition test      each tree tests a new edge from its node to the new state (its growth
+//                        direction): the tree rooted at the pre-grasp, which sits next to the
+//                        object and often the table (high cost), descends from it freely and
+//                        climbs reluctantly, like the start tree. OMPL 1.5.2's BiTRRT tests the
+//                        goal tree along the final path instead, so every step away from the goal
+//                        is a climb of the whole cost difference and every step further up is
+//                        free: its goal tree explores the most expensive places (c = 1000, the
+//                        hand 1 mm from the table), and each accepted descent divides T by up to
+//                        e^9; with nFail_max = 150 it found no path in 5 s (docs/plan.md). Paper
+//                        §4.2 uses the second tree because the goal costs so much.
 //   temperature          the paper's nFail_max = 150 (T-RRT's failures before T doubles) has no
 //                        counterpart in OMPL 1.5.2, whose BiTRRT multiplies T by
 //                        exp(temp_change_factor) after every failed transition test: one
@@ -53,21 +63,25 @@
 
 namespace ugrasp::plan {
 
-enum class PlannerKind { kBiTrrt, kRrtConnect };
-/// "bitrrt", "rrtconnect".
+/// kBiTrrt: the bidirectional T-RRT with each tree's transition test in its growth direction
+/// (the header comment says why); kOmplBiTrrt: OMPL 1.5.2's BiTRRT as it is, kept for
+/// comparison; kRrtConnect: the cost-blind baseline.
+enum class PlannerKind { kBiTrrt, kOmplBiTrrt, kRrtConnect };
+/// "bitrrt", "ompl-bitrrt", "rrtconnect".
 const char* to_string(PlannerKind kind);
 
 /// OMPL BiTRRT's parameters (ompl::geometric::BiTRRT, OMPL 1.5.2 defaults unless stated).
 struct BiTrrtParams {
   /// nFail_max, mapped to temp_change_factor = ln 2 / nfail_max (see the header comment).
-  /// Range >= 1. The paper uses 150 (§4.2); the default is 5 because with 150 BiTRRT found no
-  /// path within 5 s on the bundled scene (0 of 3 seeds; 5: 3 of 3, 0.14-0.27 s): OMPL's
-  /// update divides T by exp(Δc / (0.1 (c_worst − c_best))) after every accepted climb, and
-  /// the pre-grasp, next to the object and the table, costs ~10x the start (docs/plan.md).
-  int nfail_max = 5;
-  /// Initial temperature T₀: an uphill step of cost Δc passes while Δc < T ln 2. Range > 0;
-  /// default 100 (OMPL's; the temperature adapts from there).
-  double init_temperature = 100.0;
+  /// Range >= 1; default 150, the paper's (§4.2). (OMPL's own BiTRRT, kOmplBiTrrt, finds no path
+  /// within 5 s with it on the bundled scenes: its goal tree cannot leave the goal downhill.)
+  int nfail_max = 150;
+  /// Initial temperature T₀ in cost units (m⁻¹): an uphill step of Δc passes while Δc < T ln 2.
+  /// Range > 0; default 1: start cold, as T-RRT does (Jaillet et al. 2010), so the first climbs
+  /// that pass are < 0.7 m⁻¹, a few % of a hand 5 cm from the table (20 m⁻¹); the temperature
+  /// rises only when the trees are stuck. OMPL's default of 100 accepts any climb < 69 m⁻¹
+  /// (from the start to the hand within 12 mm of the table) until it has cooled.
+  double init_temperature = 1.0;
   /// Exploration vs refinement: a node farther than this from its nearest neighbour is a
   /// frontier node (joint-space L2, rad); 0 = OMPL's automatic 0.01 × the space's extent.
   double frontier_threshold = 0.0;
@@ -167,6 +181,15 @@ struct PathStats {
   double min_hypotheses_clearance = 0.0;  ///< any hypothesis
 };
 
+/// What the bidirectional T-RRT (kBiTrrt) did during the search; `valid` is false for the other
+/// planners.
+struct TreeStats {
+  bool valid = false;
+  std::uint64_t iterations = 0, start_nodes = 0, goal_nodes = 0;
+  std::uint64_t transition_tests = 0, transition_failures = 0, uphill_accepted = 0;
+  double final_temperature = 0.0, min_temperature = 0.0, max_temperature = 0.0;
+};
+
 struct ReachPath {
   /// Start, planned part, pre-grasp, approach, grasp arm joints (last), at most cost_step apart.
   std::vector<Waypoint> waypoints;
@@ -181,6 +204,7 @@ struct ReachPath {
   int raw_states = 0;
   PathStats raw_stats;
   int shortcuts_tried = 0, shortcuts_accepted = 0;
+  TreeStats tree;
   std::uint64_t cost_calls = 0;      ///< c(q) evaluations (after the cache)
   double cost_seconds = 0.0;         ///< time spent in them
   double planning_seconds = 0.0;     ///< OMPL's solve
