@@ -3,10 +3,11 @@
 // Both pixels are undistorted (undistort_pixels) and normalised (M⁻¹), then the point is the
 // linear (DLT) solution of x_l × [I | 0]·X = 0 and x_r × [R | T]·X = 0: the right singular
 // vector of the stacked 4×4 system (Hartley & Zisserman, Multiple View Geometry, 2nd ed., §12.2;
-// the same system cv::triangulatePoints solves). A point is rejected when it is at infinity or
-// closer than `min_depth` to either camera along its optical axis ("behind"), farther than
-// `max_depth`, or when its reprojection into either image (undistorted pixels) is farther than
-// `max_reprojection_error` from the observed pixel.
+// cv::triangulatePoints solves the same system, here each row is scaled to unit norm first). A
+// point is rejected when it is at infinity or not farther than `min_depth` from either camera
+// along its optical axis ("behind"), farther than `max_depth`, or when its reprojection into
+// either image (undistorted pixels) is farther than `max_reprojection_error` from the observed
+// pixel.
 //
 // Thread-safety: reentrant. Lifetime: nothing is kept.
 #pragma once
@@ -23,8 +24,8 @@ struct TriangulationOptions {
   /// Largest reprojection error accepted in either image (px, undistorted). Range > 0; default
   /// 1 px. A correct match passing the 1.5 px epipolar test reprojects within about half its
   /// epipolar distance in each image (the linear solution splits the residual between the two
-  /// views), so 1 px removes only pairs inconsistent with the calibration; on the OpenCV
-  /// sample chessboard corners the largest error is 0.4 px (docs/vision.md).
+  /// views), so 1 px removes only pairs inconsistent with the calibration; on the 13 OpenCV
+  /// sample chessboard pairs the largest corner error is 0.37 px (docs/vision.md).
   double max_reprojection_error = 1.0;
   /// Smallest depth along both optical axes (m). Range >= 0; default 0: in front of both
   /// cameras.
