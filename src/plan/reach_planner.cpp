@@ -262,6 +262,17 @@ double length_of(const std::vector<JointVector>& q, std::size_t i, std::size_t j
   return l;
 }
 
+// Length-weighted mean cost of the sampled part i..j (trapezoid rule).
+double mean_of(const Sampled& s, std::size_t i, std::size_t j) {
+  double integral = 0.0, length = 0.0;
+  for (std::size_t k = i; k < j; ++k) {
+    const double l = (s.q[k + 1] - s.q[k]).norm();
+    integral += 0.5 * (s.c[k] + s.c[k + 1]) * l;
+    length += l;
+  }
+  return length > 0.0 ? integral / length : s.c[i];
+}
+
 // Cost-aware shortcutting on the sampled path (header comment).
 void shortcut(Sampled& s, const Context& ctx, int attempts, Rng& rng, int& tried, int& accepted) {
   for (int a = 0; a < attempts && s.q.size() > 2; ++a) {
@@ -282,6 +293,7 @@ void shortcut(Sampled& s, const Context& ctx, int attempts, Rng& rng, int& tried
     const double old_max = *std::max_element(s.c.begin() + long(i), s.c.begin() + long(j) + 1);
     if (new_max > old_max) continue;
     if (work_of(cand.c, 0, cand.c.size() - 1) > work_of(s.c, i, j)) continue;
+    if (mean_of(cand, 0, cand.q.size() - 1) > mean_of(s, i, j)) continue;
     if (!ctx.motion_valid(s.q[i], s.q[j])) continue;
     ++accepted;
     Sampled out;

@@ -1,7 +1,8 @@
 // `ugrasp plan` through the built binary on the bundled scene, with a grasps.json made here by
 // synth -> estimate -> grasp: the path's ends, every waypoint and every segment re-checked at 10x
 // the planner's resolution, determinism for a seed, BiTRRT against the RRTConnect baseline over
-// seeds, bad input (exit 2, no output file) and no path in the time limit (exit 3).
+// seeds, OMPL's BiTRRT stuck at the high-cost goal, bad input (exit 2, no output file) and no path
+// in the time limit (exit 3).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -170,13 +171,13 @@ TEST(CliPlan, SameSeedSamePath) {
 }
 
 // BiTRRT on Eq. (10) against the cost-blind RRTConnect, same goals and post-processing, over
-// the same seeds: the planners' own paths (before shortcutting) and the final ones.
-// DISABLED: it fails with the current defaults (docs/plan.md, "What is missing"): over seeds
-// 1-8, BiTRRT's planner paths average max 568 / mean 80 against RRTConnect's 297 / 35, and
-// 383 / 152 against 297 / 100 after shortcutting. Run it with --gtest_also_run_disabled_tests.
-TEST(CliPlan, DISABLED_BiTrrtPathsCostLessThanRrtConnectOnAverage) {
+// the same seeds: the planners' own paths (before shortcutting) and the final ones. Measured
+// (seeds 1-8 on this scene): mean cost 27.6 vs 35.4 m^-1 (planner paths), 27.9 vs 32.2 (final);
+// mechanical work above the unavoidable climb to the pre-grasp 98.6 vs 104.7 (a thin margin;
+// deterministic for these seeds).
+TEST(CliPlan, BiTrrtPathsCostLessThanRrtConnectOnAverage) {
   const int seeds = 8;
-  double sums[2][4] = {};
+  double sums[2][5] = {};
   int ok[2] = {};
   std::vector<double> seconds[2], us_per_call[2], calls[2];
   const char* names[2] = {"bitrrt", "rrtconnect"};
@@ -190,6 +191,11 @@ TEST(CliPlan, DISABLED_BiTrrtPathsCostLessThanRrtConnectOnAverage) {
       sums[p][1] += j["planner_path"]["mean_cost"].get<double>();
       sums[p][2] += j["path"]["max_cost"].get<double>();
       sums[p][3] += j["path"]["mean_cost"].get<double>();
+      // Work above the climb from the start to the pre-grasp, which every path makes.
+      const auto& w = j["waypoints"];
+      const std::size_t pre = j["pregrasp_waypoint"];
+      sums[p][4] += j["planner_path"]["work"].get<double>() -
+                    std::max(0.0, w[pre]["cost"].get<double>() - w[0]["cost"].get<double>());
       seconds[p].push_back(j["timing"]["planning_seconds"].get<double>());
       us_per_call[p].push_back(j["timing"]["microseconds_per_cost_call"].get<double>());
       calls[p].push_back(j["timing"]["cost_calls"].get<double>());
@@ -209,8 +215,28 @@ TEST(CliPlan, DISABLED_BiTrrtPathsCostLessThanRrtConnectOnAverage) {
         "%-10s planning time median %.3f s (max %.3f), cost calls median %.0f, %.0f us/call\n",
         names[p], median(seconds[p]), *std::max_element(seconds[p].begin(), seconds[p].end()),
         median(calls[p]), median(us_per_call[p]));
+  std::printf("excess work of the planner paths: bitrrt %.1f, rrtconnect %.1f\n",
+              sums[0][4] / seeds, sums[1][4] / seeds);
   EXPECT_LT(sums[0][1], sums[1][1]);  // the planner's mean cost
   EXPECT_LT(sums[0][3], sums[1][3]);  // after the cost-aware shortcutting
+  EXPECT_LT(sums[0][4], sums[1][4]);  // excess mechanical work of the planner's path
+}
+
+// OMPL 1.5.2's BiTRRT tests its goal tree's edges along the final path, so that tree cannot
+// leave the pre-grasp (222 m^-1: the fingers 4.5 mm above the table) downhill; with the paper's
+// nFail_max = 150 it finds no path where the growth-direction test finds one in tens of ms.
+TEST(CliPlan, OmplBiTrrtTestedAlongThePathIsStuckAtTheHighCostGoal) {
+  for (const char* seed : {"1", "2"}) {
+    const CliRun ours = plan_cli(std::string("--time-limit 1 --seed ") + seed);
+    ASSERT_EQ(ours.code, 0) << ours.err;
+    const auto j = nlohmann::json::parse(ours.out);
+    EXPECT_LT(j["timing"]["planning_seconds"].get<double>(), 0.5);
+    EXPECT_GT(j["waypoints"][j["pregrasp_waypoint"].get<std::size_t>()]["cost"].get<double>(),
+              200.0);
+    const CliRun ompl =
+        plan_cli(std::string("--planner ompl-bitrrt --time-limit 1 --seed ") + seed);
+    EXPECT_EQ(ompl.code, 3) << ompl.err;
+  }
 }
 
 // A scene file like the bundled one with some fields replaced.
