@@ -15,11 +15,11 @@
 // BM_PlanGrasps_Box/threads:<n>: plan_grasps on the box with the table (default 144 poses,
 // K = 200 representatives, 3 IK solutions per pose, start joints of data/scenes/box_front.yaml)
 // and the particle set of one estimate_pose run (20 synthetic points, σ = 5 mm, seen from the
-// iCub left eye), made once before timing. Counters: sampled, unreachable, colliding and scored
-// hand poses, and the simulations run (scored × (K + 1): K binary ones each and one full one at
-// the most likely pose). BM_ScoreAllPoses_Box: Eq. (7) for all 144 poses × 200 representatives
-// (target: <= 1 s on 2 cores; per_sim is wall time per simulation). BM_Representatives:
-// select_representatives (K = 200) on that particle set.
+// iCub left eye), made once before timing; the CPU column is the whole process's (all threads).
+// Counters: sampled, unreachable, colliding and scored hand poses, and the simulations run (scored
+// × (K + 1): K binary ones each and one full one at the most likely pose). BM_ScoreAllPoses_Box:
+// Eq. (7) for all 144 poses × 200 representatives (target: <= 1 s on 2 cores; per_sim is wall time
+// per simulation). BM_Representatives: select_representatives (K = 200) on that particle set.
 //
 // Run with --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians.
 #include <benchmark/benchmark.h>
@@ -207,6 +207,7 @@ BENCHMARK(BM_PlanGrasps_Box)
     ->Arg(2)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 // Step 4 of plan_grasps (Eq. 7) for every sampled box pose, as if all were reachable and
@@ -241,6 +242,7 @@ BENCHMARK(BM_ScoreAllPoses_Box)
     ->ArgName("threads")
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 void BM_Representatives(benchmark::State& state) {
