@@ -32,10 +32,11 @@
 //                        (densely checked; not costed: the hand ends on the object) and keeps the
 //                        palm within approach_max_deviation of the approach line
 //   post-processing      cost-aware shortcutting: a shortcut between two waypoints replaces the
-//                        part between them only when it is valid and neither its largest cost
-//                        nor its mechanical work, both evaluated every cost_step along it,
-//                        exceeds the replaced part's (OMPL's PathSimplifier judges a shortcut by
-//                        its end points only, so it would cut through the cost map)
+//                        part between them only when it is valid and neither its largest cost,
+//                        its mechanical work nor its length-weighted mean cost, all evaluated
+//                        every cost_step along it, exceeds the replaced part's (OMPL's
+//                        PathSimplifier judges a shortcut by its end points only, so it would cut
+//                        through the cost map)
 //
 // The grasps are tried in order (best first); the first one with a valid goal is planned for, and
 // the path is start → pre-grasp (planned) → grasp (the approach). RRTConnect (Kuffner & LaValle,
