@@ -13,7 +13,7 @@
 // every detail (contacts, ε with Qhull).
 //
 // BM_PlanGrasps_Box/threads:<n>: plan_grasps on the box with the table (default 144 poses,
-// K = 200 representatives, 3 IK solutions per pose, start joints of data/scenes/box_front.yaml)
+// K = 200 representatives, the default IK options, start joints of data/scenes/box_front.yaml)
 // and the particle set of one estimate_pose run (20 synthetic points, σ = 5 mm, seen from the
 // iCub left eye), made once before timing; the CPU column is the whole process's (all threads).
 // Counters: sampled, unreachable, colliding and scored hand poses, and the simulations run (scored
