@@ -1,6 +1,7 @@
 // The paper's qualitative results (§5.3) on clouds from the synthetic generator: what the robust
 // score (Eq. 7) chooses for an upright cylinder seen from the front and for a ball, against the
-// single-estimate choice (the best grasp at the best particle).
+// single-estimate choice (the best grasp at the best particle). "Slow": six grasp plans, left out
+// of the sanitizer run (the CLI tests run the same code under it).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -77,7 +78,7 @@ double robust_score_of(const GraspPlan& robust, const Grasp& chosen) {
   return -1.0;
 }
 
-TEST(QualitativeGrasp, UprightCylinderSeenFromTheFrontIsTakenFromTheSide) {
+TEST(QualitativeGrasp, UprightCylinderSeenFromTheFrontIsTakenFromTheSideSlow) {
   // §5.3.2: the glue stick standing on the table, seen from the front; the estimate is least
   // sure of its height, and the side grasps, which tolerate a vertical error, win.
   int differ = 0;
