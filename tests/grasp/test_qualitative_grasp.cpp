@@ -1,7 +1,8 @@
-// The paper's qualitative results (§5.3) on clouds from the synthetic generator: what the robust
-// score (Eq. 7) chooses for an upright cylinder seen from the front and for a ball, against the
-// single-estimate choice (the best grasp at the best particle). "Slow": six grasp plans, left out
-// of the sanitizer run (the CLI tests run the same code under it).
+// The paper's qualitative result of §5.3.2 on clouds from the synthetic generator: what the
+// robust score (Eq. 7) chooses for an upright cylinder seen from the front, against the
+// single-estimate choice (the best grasp at the best particle). The box (§5.3.1) and the ball
+// (§5.3.3) are not reproduced: docs/grasp.md says why. "Slow": six grasp plans, left out of the
+// sanitizer run (the CLI tests run the same code under it).
 #include <gtest/gtest.h>
 
 #include <cstdio>
