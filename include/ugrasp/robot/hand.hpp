@@ -3,11 +3,11 @@
 // Each finger is a KinematicChain whose *joints* are the hand's motors and whose base (H0) is
 // the finger's base in the palm frame, so its frames are palm-frame poses. The motor -> phalanx
 // coupling (one tendon driving two or three phalanges, the shared abduction motor) is the
-// chain's affine coupling, read from the model file (reference/icub.md §3 for the iCub).
+// chain's affine coupling, read from the model file (docs/robot.md for the iCub's).
 // The palm frame is the tip of the arm chain named by arm_chain().
 //
 // Closing: the grasp stage moves the motors along the straight line from an open to a closed
-// posture (DESIGN "Grasp success"): interpolate(open, closed, s), s in [0, 1].
+// posture (paper §4.1.2, docs/grasp.md): interpolate(open, closed, s), s in [0, 1].
 //
 // Thread-safety: immutable after construction; const members are safe from many threads.
 #pragma once
