@@ -407,8 +407,7 @@ struct GraspSimulator::Impl {
     return std::max(detail::point_segment_distance(Vec3::Zero(), a, b) - r, 0.0);
   }
 
-  double capsule_environment(const Segment& s, const FclShape& caps, const BoxModel& box) const {
-    (void)caps;
+  double capsule_environment(const Segment& s, const BoxModel& box) const {
     const Vec3 mid = 0.5 * (s.a + s.b);
     const double bound =
         detail::point_box_distance(mid, box.pose, box.half) - 0.5 * (s.b - s.a).norm() - s.radius;
@@ -418,20 +417,6 @@ struct GraspSimulator::Impl {
     return detail::min_along_segment(
                a, b, [&](const Vec3& p) { return (p.cwiseAbs() - h).cwiseMax(0.0).norm(); }) -
            s.radius;
-  }
-
-  Nearest finger_nearest(int f, const std::vector<Segment>& seg, const Pose& object) const {
-    Nearest n;
-    for (std::size_t k = 0; k < seg.size(); ++k) {
-      const FclShape& caps = fingers[f].capsules[k].geometry;
-      const double d = capsule_object(seg[k], caps, object);
-      if (d < n.distance) n = {d, FingerStop::kObject};
-      for (const auto& e : environment) {
-        const double de = capsule_environment(seg[k], caps, e);
-        if (de < n.distance) n = {de, FingerStop::kEnvironment};
-      }
-    }
-    return n;
   }
 
   // Inside a mesh object (FCL sees a surface): the closest surface point's normal faces away.
@@ -491,7 +476,7 @@ struct GraspSimulator::Impl {
       const FclShape& caps = fingers[f].capsules[k].geometry;
       Nearest nk{capsule_object(seg[k], caps, object), FingerStop::kObject};
       for (const auto& e : environment) {
-        const double de = capsule_environment(seg[k], caps, e);
+        const double de = capsule_environment(seg[k], e);
         if (de < nk.distance) nk = {de, FingerStop::kEnvironment};
       }
       if (per_body) (*per_body)[k] = nk;
@@ -655,8 +640,7 @@ struct GraspSimulator::Impl {
           note_penetration(d, caps.name);
         }
         for (const auto& e : environment)
-          note_penetration(capsule_environment(seg[k], caps.geometry, e),
-                           caps.name + " / " + e.name);
+          note_penetration(capsule_environment(seg[k], e), caps.name + " / " + e.name);
       }
     }
     if (out.penetration_depth > pen_tol) {

@@ -144,8 +144,12 @@ TEST(GraspSimulation, FingersMeetingTheObjectAtVeryDifferentTimesFail) {
 }
 
 TEST(GraspSimulation, ContactsAreLocatedToTheTolerance) {
+  // Whole fingers stop, so a finger's configuration at its stop is the plain interpolation at
+  // that s, which the check below recomputes independently.
   const AnyShape box = test::paper_box();
-  const GraspSimulator sim(right_hand(), box);
+  SimulationOptions whole;
+  whole.stop_whole_finger = true;
+  const GraspSimulator sim(right_hand(), box, {}, whole);
   const Pose palm = top_grasp(box);
   const GraspOutcome o = sim.simulate(palm, kBoxPose);
   const auto& hand = right_hand();

@@ -33,22 +33,13 @@ const std::string kBox = kData + "/objects/box.yaml";
 const std::string kScene = kData + "/scenes/box_front.yaml";
 const std::vector<double> kStart{0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0};
 
-std::string temp_dir() {
-  static const std::string dir = [] {
-    const std::string d = testing::TempDir() + "ugrasp_cli_plan_" + std::to_string(::getpid());
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+std::string path(const std::string& name) {
+  return ugrasp::test::test_dir("ugrasp_cli_plan") + "/" + name;
 }
-std::string path(const std::string& name) { return temp_dir() + "/" + name; }
-std::string read(const std::string& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+std::string read(const std::string& file) { return ugrasp::test::read_text(file); }
+void write(const std::string& file, const std::string& text) {
+  ugrasp::test::write_text(file, text);
 }
-void write(const std::string& file, const std::string& text) { std::ofstream(file) << text; }
 
 // particles.json and grasps.json of the box at the scene's truth, made once.
 struct Inputs {
