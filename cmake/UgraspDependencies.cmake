@@ -1,4 +1,4 @@
-# Every dependency comes from Debian 12's packages (see .ci/setup and ../shared/reference/deps.md).
+# Every dependency comes from Debian 12's packages (see .ci/setup and docs/design.md "Dependencies").
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(ccd REQUIRED)
@@ -21,7 +21,7 @@ if(NOT TARGET ugrasp_ompl)
 endif()
 
 if(UGRASP_WITH_PCL)
-  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)  # PCL's optional VTK dependency breaks generation (deps.md)
+  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)  # PCL's optional VTK dependency breaks generation (docs/design.md "Dependencies")
   find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search registration)
 endif()
 

@@ -40,7 +40,7 @@ struct EstimateArgs {
   bool no_fold = false;
 };
 
-// A one-line bar on stderr, only when stderr is a terminal (DESIGN "Command line").
+// A one-line bar on stderr, only when stderr is a terminal (docs/design.md "Command line").
 class ProgressBar {
  public:
   ProgressBar() : enabled_(isatty(fileno(stderr)) == 1) {}

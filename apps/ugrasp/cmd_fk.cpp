@@ -1,4 +1,4 @@
-// `ugrasp fk`: forward kinematics of one chain of a robot model (DESIGN "Command line").
+// `ugrasp fk`: forward kinematics of one chain of a robot model (docs/design.md "Command line").
 //
 //   ugrasp fk [--robot FILE] --chain NAME --joints Q1,... [--degrees] [--all]
 //             [--clamp | --ignore-limits] [-o FILE]

@@ -1,4 +1,4 @@
-// `ugrasp ik`: closed-loop inverse kinematics of one chain (DESIGN "Command line").
+// `ugrasp ik`: closed-loop inverse kinematics of one chain (docs/design.md "Command line").
 //
 //   ugrasp ik [--robot FILE] --chain NAME --pose X,Y,Z,QW,QX,QY,QZ [--solutions K] [--seed S]
 //             [--degrees] [--initial Q1,...] [--attempts N] [-o FILE]

@@ -1,4 +1,4 @@
-// ugrasp: the command line (DESIGN "Command line"). A thin layer: parse, call the library,
+// ugrasp: the command line (docs/design.md "Command line"). A thin layer: parse, call the library,
 // write JSON. Exit codes: 0 ok, 1 internal error, 2 bad input or usage, 3 no solution.
 #include <algorithm>
 #include <exception>

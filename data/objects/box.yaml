@@ -2,7 +2,7 @@
 format: ugrasp.object/1
 name: box
 description: >-
-  Small cardboard box, 55 x 35 x 85 mm (DESIGN's example scene; the paper gives no size).
+  Small cardboard box, 55 x 35 x 85 mm (the bundled example scene; the paper gives no size).
   Centred, edges along the axes, the 85 mm side along z (standing). The 35 mm and 55 mm
   widths fit the iCub hand's span; Fig. 14's best grasp is from the top.
 shape: {type: box, size: [0.055, 0.035, 0.085]}

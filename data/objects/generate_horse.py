@@ -11,7 +11,7 @@ script regenerates it byte for byte):
     7 mm, head 6 mm, ears 3 mm, tail 2.5 mm), so the two sides are relief surfaces y = +-w over an
     ear-clipping triangulation of the silhouette, joined by vertical walls along its outline.
     That gives 2 x (39 - 2) cap triangles + 2 x 39 wall triangles = 152 triangles;
-  * coordinates in metres, the origin at the centre of the bounding box (DESIGN "Object frames":
+  * coordinates in metres, the origin at the centre of the bounding box (docs/design.md "Object frames":
     a mesh is in its file's frame), counter-clockwise (outward) winding.
 
 The script checks what it writes: every edge is shared by exactly two triangles with opposite

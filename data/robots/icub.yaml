@@ -1,6 +1,6 @@
 # iCub kinematic model for ugrasp (format ugrasp.robot/1, described in docs/robot.md).
 #
-# Every number comes from /work/shared/reference/icub.md, which cites its sources:
+# Every number comes from docs/design.md "iCub facts", which cites its sources:
 #   DH tables, H0, link limits    icub-main src/libraries/iKin/src/iKinFwd.cpp (iCubArm, iCubEye,
 #                                 iCubFinger::allocate) @ 24c1a003
 #   extra arm constraints         icub-main src/libraries/iKin/src/iKinIpOpt.cpp
@@ -117,7 +117,7 @@ chains:
       - {a: 0.0, d: 0.0, alpha: 90, offset: 90, joint: wrist_pitch}
       - {a: 0.0625, d: 0.02598, alpha: 0, offset: 180, joint: wrist_yaw}
     constraints: *arm_constraints
-    # approx. sizes (icub.md has no arm meshes): see docs/robot.md "Collision geometry".
+    # approx. sizes (docs/design.md "iCub facts" has no arm meshes): see docs/robot.md "Collision geometry".
     # zero_pose coordinates are root-frame points with every joint at 0 (arm hanging down).
     collision: &right_arm_collision
       - {name: abdomen, frame: torso_roll, coordinates: zero_pose,
@@ -361,7 +361,7 @@ hands:
   left_hand:
     description: >-
       iCub left hand: the right hand mirrored as iKin does it (link 0 twists and the thumb's
-      metacarpal D negated; H0 entries negated as icub.md lists), palm = left_arm tip, palm
+      metacarpal D negated; H0 entries negated as docs/design.md "iCub facts" lists), palm = left_arm tip, palm
       faces -z
     arm: left_arm
     motors: *hand_motors
@@ -379,7 +379,7 @@ hands:
     fingers:
       thumb:
         base:
-          # icub.md negates (2,1), (0,2), (1,2), (2,3) of the right thumb's H0; with (2,0) = 0.004
+          # docs/design.md "iCub facts" negates (2,1), (0,2), (1,2), (2,3) of the right thumb's H0; with (2,0) = 0.004
           # left as is the matrix is 8e-3 off orthonormal, so (2,0) is negated too: the exact
           # mirror diag(1,1,-1)·H0·diag(1,1,-1), like the other fingers.
           matrix:

@@ -1,4 +1,4 @@
-// Input validation for the pose-distribution stage (DESIGN "Bad input": a clear InputError
+// Input validation for the pose-distribution stage (docs/design.md "Bad input": a clear InputError
 // naming the field, never a crash).
 #include "ugrasp/estimate/estimate.hpp"
 

@@ -457,7 +457,7 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
     if (best_cos >= std::cos(params.symmetry_axis_tolerance)) sp.orientation_discarded[best] = true;
   }
 
-  // 7. Readiness (DESIGN "Readiness").
+  // 7. Readiness (docs/design.md "Readiness").
   Readiness& rd = out.readiness;
   rd.position_std = sp.position_std[0];
   std::vector<double> remaining;

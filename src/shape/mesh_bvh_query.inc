@@ -138,7 +138,8 @@ UGRASP_Q_ATTR MeshHit query(const Bvh& bvh, const Vec3& q, const Vec3& viewpoint
       if (!(cand[c].d2 < threshold)) continue;
       const BvhTriangle& t = bvh.tris()[cand[c].tri];
       if constexpr (kVisible) {
-        if (!(t.n.dot(viewpoint - t.a) > 0.0)) continue;  // back-facing (DESIGN "Visibility")
+        if (!(t.n.dot(viewpoint - t.a) > 0.0))
+          continue;  // back-facing (docs/design.md "Visibility")
       }
       const Vec3 ap = q - t.a;
       const Vec3 off = closest_offset(t, ap);
@@ -276,7 +277,7 @@ UGRASP_Q_ATTR MeshHit grid_query(const Bvh& bvh, const Vec3& q, const Vec3& view
     }
     const BvhTriangle& t = bvh.tris()[entry.tri];
     if constexpr (kVisible) {
-      if (!(t.n.dot(viewpoint - t.a) > 0.0)) continue;  // back-facing (DESIGN "Visibility")
+      if (!(t.n.dot(viewpoint - t.a) > 0.0)) continue;  // back-facing (docs/design.md "Visibility")
     }
     const Vec3 ap = q - t.a;
     const double plane = t.n.dot(ap);

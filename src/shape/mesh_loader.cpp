@@ -1,9 +1,10 @@
 // TriangleMesh::from_file: any mesh format assimp reads.
 //
 // Only aiProcess_Triangulate and aiProcess_ValidateDataStructure are asked of assimp: no
-// aiProcess_GenNormals (it splits shared vertices, deps.md) and no aiProcess_FindDegenerates (we
-// count degenerate triangles ourselves). Node transforms are applied by walking the node graph, so
-// a mesh instanced by several nodes appears once per instance, as the file draws it.
+// aiProcess_GenNormals (it splits shared vertices, docs/design.md "Dependencies") and no
+// aiProcess_FindDegenerates (we count degenerate triangles ourselves). Node transforms are applied
+// by walking the node graph, so a mesh instanced by several nodes appears once per instance, as the
+// file draws it.
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 

@@ -7,8 +7,8 @@
 // Three query distributions, in the shape's frame, each with its own viewpoint: a camera 0.3-0.6 m
 // away in a random direction (the iCub's reach):
 //   seen:   a surface point visible from that viewpoint plus N(0, (5 mm)^2 I) noise -- a stereo
-//           point (DESIGN's sensor model) under a pose hypothesis close to the truth, what the
-//           likelihood evaluates most once the Scaling Series has zoomed in;
+//           point (docs/design.md's sensor model) under a pose hypothesis close to the truth, what
+//           the likelihood evaluates most once the Scaling Series has zoomed in;
 //   near:   any surface point plus the same noise (half of them behind the object as seen from
 //           the viewpoint: a wrong orientation hypothesis);
 //   spread: uniform in a ball of twice the bounding radius -- the first, coarse iterations.

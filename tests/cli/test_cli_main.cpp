@@ -1,5 +1,5 @@
 // The top level of the command line (apps/ugrasp/main.cpp) through the built binary
-// (UGRASP_CLI): --version, --help, and the exit code 2 for every usage error (DESIGN "Exit
+// (UGRASP_CLI): --version, --help, and the exit code 2 for every usage error (docs/design.md "Exit
 // codes").
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -11,7 +11,7 @@
 
 namespace ugrasp::estimate::testing {
 
-/// The iCub v2 cyclopean eye position in the root frame at q = 0 (reference/icub.md: eye
+/// The iCub v2 cyclopean eye position in the root frame at q = 0 (docs/design.md "iCub facts": eye
 /// centres (-0.0564, ±0.034, 0.34685) m). Objects in front of the robot have x < 0.
 inline const Vec3 kEye(-0.0564, 0.0, 0.34685);
 

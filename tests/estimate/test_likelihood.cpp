@@ -46,8 +46,8 @@ inline constexpr bool kCostlyQueries<likelihood_test::CountingMesh> = true;
 
 namespace ugrasp::estimate {
 
-// Explicit instantiation for every shipped shape (DESIGN "Style"): the template compiles and
-// links for each of them.
+// Explicit instantiation for every shipped shape (docs/design.md "Style"): the template compiles
+// and links for each of them.
 template class PointCloudLikelihood<Sphere>;
 template class PointCloudLikelihood<Cylinder>;
 template class PointCloudLikelihood<Box>;

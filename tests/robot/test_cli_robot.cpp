@@ -78,7 +78,8 @@ TEST(CliFk, BadInputExitsTwo) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["joints"][6].get<double>(), 5.5 * test::kDeg, 1e-15);
   EXPECT_EQ(j["warnings"].size(), 1u);
-  // --ignore-limits: the all-zero reference posture of icub.md (elbow 0 < 5.5 deg).
+  // --ignore-limits: the all-zero reference posture of docs/design.md "iCub facts" (elbow 0 < 5.5
+  // deg).
   r = run("fk " + kRobot + " --chain right_arm --ignore-limits --joints 0,0,0,0,0,0,0,0,0,0");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("used as given"));

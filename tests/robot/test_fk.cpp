@@ -1,4 +1,4 @@
-// Forward kinematics and Jacobians of the bundled iCub model against reference/icub.md's
+// Forward kinematics and Jacobians of the bundled iCub model against docs/design.md "iCub facts"'s
 // derived vectors, an independent 4x4 DH product, and finite differences.
 #include <gtest/gtest.h>
 
@@ -28,7 +28,7 @@ Mat3 rows(std::initializer_list<std::initializer_list<double>> r) {
 
 JointVector zeros(const KinematicChain& c) { return JointVector::Zero(c.num_joints()); }
 
-// The palm frame at q = 0: x down, y back, z left (icub.md §0 "Root frame").
+// The palm frame at q = 0: x down, y back, z left (docs/design.md "iCub facts" "Root frame").
 const Mat3 kPalmAtZero = rows({{0, 1, 0}, {0, 0, -1}, {-1, 0, 0}});
 
 TEST(IcubFk, RightArmV2PalmAtZero) {
@@ -57,7 +57,8 @@ TEST(IcubFk, LeftArmV2Mirrors) {
   EXPECT_NEAR(t0.translation().x(), -0.01082, 5e-6);
   EXPECT_NEAR(t0.translation().y(), -0.08414, 5e-6);
   EXPECT_NEAR(t0.translation().z(), -0.18078, 5e-6);
-  EXPECT_LT((t0.linear() - kPalmAtZero).cwiseAbs().maxCoeff(), 1e-12);  // icub.md: "same"
+  EXPECT_LT((t0.linear() - kPalmAtZero).cwiseAbs().maxCoeff(),
+            1e-12);  // docs/design.md "iCub facts": "same"
   const Vec3 home = left.tip(degrees({0, 0, 0, -30, 30, 0, 45, 0, 0, 0})).translation();
   EXPECT_NEAR(home.x(), -0.30433, 5e-6);
   EXPECT_NEAR(home.y(), -0.20234, 5e-6);

@@ -1,5 +1,5 @@
-// The iCub hands: fingertips against reference/icub.md's derived table, the motor coupling,
-// mirroring, postures, closing, and collision geometry.
+// The iCub hands: fingertips against docs/design.md "iCub facts"'s derived table, the motor
+// coupling, mirroring, postures, closing, and collision geometry.
 #include <gtest/gtest.h>
 
 #include "robot_test_util.hpp"
@@ -87,7 +87,8 @@ TEST(IcubHand, MotorCoupling) {
 
 TEST(IcubHand, AbductionAndOpposition) {
   const Hand& h = icub().hand("right_hand");
-  // hand_finger = 0 -> abduction links at 20 deg: fingers parallel (icub.md derived tips).
+  // hand_finger = 0 -> abduction links at 20 deg: fingers parallel (docs/design.md "iCub facts"
+  // derived tips).
   const JointVector parallel = JointVector::Zero(9);
   struct Case {
     const char* finger;

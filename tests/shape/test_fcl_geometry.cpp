@@ -1,6 +1,6 @@
 // FCL geometry against our own exact closest-point queries: distances for every shape and
-// model, nearest points through the mesh-mesh route (deps.md: FCL's mesh-primitive nearest points
-// are unreliable), and the convex hull.
+// model, nearest points through the mesh-mesh route (docs/design.md "Dependencies": FCL's
+// mesh-primitive nearest points are unreliable), and the convex hull.
 #include <gtest/gtest.h>
 
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -67,7 +67,8 @@ TEST(FclGeometry, PrimitiveTypesAndDistances) {
 }
 
 TEST(FclGeometry, MeshDistancesMatchOurClosestPoint) {
-  // The distance value FCL computes between a mesh and a primitive is right (deps.md).
+  // The distance value FCL computes between a mesh and a primitive is right (docs/design.md
+  // "Dependencies").
   const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
   const FclGeometry g = fcl_geometry(AnyShape(horse));
   EXPECT_EQ(g->getNodeType(), fcl::BV_OBBRSS);

@@ -553,7 +553,7 @@ TEST(MeshFiles, OpenMeshes) {
   const TriangleMesh spider = TriangleMesh::from_file(kAssimpModels + "/STL/Spider_binary.stl");
   EXPECT_EQ(spider.report().input_triangles, 1368u);
   EXPECT_FALSE(spider.report().closed());
-  EXPECT_GT(spider.report().patches, 10u);  // 18 parts (deps.md)
+  EXPECT_GT(spider.report().patches, 10u);  // 18 parts (docs/design.md "Dependencies")
   const TriangleMesh wuson = TriangleMesh::from_file(kAssimpModels + "/OFF/Wuson.off");
   EXPECT_EQ(wuson.report().input_triangles, 3732u);
   EXPECT_EQ(wuson.report().input_vertices, 3205u);

@@ -1,4 +1,4 @@
-// Errors with a meaning for the command line (DESIGN "Exit codes").
+// Errors with a meaning for the command line (docs/design.md "Exit codes").
 //
 //   InputError  -> exit 2: bad input or usage; the message names the file and the field/line.
 //   NoSolution  -> exit 3: the input was fine but nothing survived (no point, no grasp, no path).

@@ -1,5 +1,5 @@
 // The point-set concept: what the later stages need from a measured cloud (nanoflann's adaptor
-// idea, DESIGN "Style"). A user can pass their own cloud type without copying it into a
+// idea, docs/design.md "Style"). A user can pass their own cloud type without copying it into a
 // ugrasp::PointCloud, provided that either
 //   - it has `size()` and `point(i)` returning something convertible to ugrasp::Vec3, or
 //   - it is an indexable container of Vec3-convertible elements (`size()` and `c[i]`), such as

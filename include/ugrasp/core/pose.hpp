@@ -1,6 +1,6 @@
 // SE(3) poses and SO(3) helpers shared by every stage.
 //
-// Convention (DESIGN "Units and frames"): a Pose maps object-frame points into the world,
+// Convention (docs/design.md "Units and frames"): a Pose maps object-frame points into the world,
 // p_world = R * p_object + t. SI units: metres and radians. Quaternions are Eigen's
 // (w, x, y, z) constructor order; JSON writes [w, x, y, z].
 //

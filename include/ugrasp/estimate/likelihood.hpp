@@ -3,14 +3,14 @@
 // For a pose hypothesis X = (R, t) and measured points d_i (world frame), each point and the
 // viewpoint are mapped into the object frame, q_i = Rᵀ(d_i − t), v = Rᵀ(viewpoint − t), and
 // x0_i = shape.closest_visible(q_i, v) is the closest model point whose outward normal faces the
-// viewpoint (Eq. 4; DESIGN "Visibility"). The residual r_i = R(q_i − x0_i) is in the world frame
-// and its potential is e_i = r_iᵀ C_i⁻¹ r_i. The data potential (Eq. 6) sums e_i over the
+// viewpoint (Eq. 4; docs/design.md "Visibility"). The residual r_i = R(q_i − x0_i) is in the world
+// frame and its potential is e_i = r_iᵀ C_i⁻¹ r_i. The data potential (Eq. 6) sums e_i over the
 // ⌈keep_fraction·m⌉ best-explained points only (§3.2 "only the 80 % of the measurements with
-// the highest likelihood are kept"; DESIGN "Outliers"), and the annealed log-likelihood of
+// the highest likelihood are kept"; docs/design.md "Outliers"), and the annealed log-likelihood of
 // Eq. (5) is −½·potential/τ. The normalisation constant of Eq. (4) is the same for every pose
 // and is dropped; weights are normalised in the log domain by the Scaling Series.
 //
-// Sensor covariance C (DESIGN "Sensor noise"): σ²I by default (σ = 5 mm, read as a standard
+// Sensor covariance C (docs/design.md "Sensor noise"): σ²I by default (σ = 5 mm, read as a standard
 // deviation per axis), a full 3×3 world-frame matrix, or σ² stretched by k along each point's
 // viewing ray u_i = (d_i − viewpoint)/‖d_i − viewpoint‖: C_i = σ²(I + (k² − 1) u_i u_iᵀ), whose
 // inverse is σ⁻²(I − (1 − 1/k²) u_i u_iᵀ) (stereo depth is noisier than the image directions;
@@ -39,7 +39,7 @@ namespace ugrasp::estimate {
 /// The sensor noise model of Eq. (4).
 struct SensorNoise {
   /// Standard deviation per axis (m), C = σ²I. Range (0, ∞); default 5 mm (paper §3 and
-  /// Eq. (11): "C = 0.005·I₃", read as 5 mm standard deviation; DESIGN "Sensor noise").
+  /// Eq. (11): "C = 0.005·I₃", read as 5 mm standard deviation; docs/design.md "Sensor noise").
   double sigma = 0.005;
   /// Full 3×3 world-frame covariance (m²), symmetric positive definite; overrides `sigma`.
   std::optional<Mat3> covariance;

@@ -33,7 +33,8 @@
 //     their world-frame axes); an orientation axis within `symmetry_axis_tolerance` of the
 //     continuous symmetry axis is discarded (paper §3.3, Fig. 4), all three for an isotropic
 //     shape.
-//  6. Readiness (DESIGN "Readiness", §3.3): position std along its main axis <= 1 cm and the
+//  6. Readiness (docs/design.md "Readiness", §3.3): position std along its main axis <= 1 cm and
+//  the
 //     orientation std along the second remaining axis < 5° (the first may be large).
 //
 // Thread-safety: pure functions of their arguments.
@@ -51,7 +52,7 @@
 
 namespace ugrasp::estimate {
 
-/// DESIGN "Readiness" thresholds (paper §3.3, found empirically for iCub with Appendix A's
+/// docs/design.md "Readiness" thresholds (paper §3.3, found empirically for iCub with Appendix A's
 /// parameters).
 struct ReadinessThresholds {
   /// Largest position standard deviation along the main axis (m). Default 1 cm (§3.3: "about

@@ -1,4 +1,4 @@
-// SE(3) δ-balls for the Scaling Series (Petrovskaya & Khatib 2011; reference/algorithms.md §1.4):
+// SE(3) δ-balls for the Scaling Series (Petrovskaya & Khatib 2011; docs/design.md "Algorithms"):
 // one metric for translation and rotation, uniform sampling inside a ball, and fast membership
 // tests.
 //
@@ -7,8 +7,8 @@
 // The Scaling Series shrinks both radii by the same zoom factor, so δ_r / δ_t stays at its
 // initial ratio and translation and rotation reach their final resolution together.
 //
-// Rotation distance folds the shape's *continuous* symmetry (DESIGN "Decisions": the pose of a
-// shape that is invariant under a rotation cannot be observed along it):
+// Rotation distance folds the shape's *continuous* symmetry (docs/design.md "Decisions": the pose
+// of a shape that is invariant under a rotation cannot be observed along it):
 //   - RotationFold::kNone      dist = geodesic angle between R and R' (SO(3), 3 DOF);
 //   - RotationFold::kAxis      dist = angle between the world directions R·k and R'·k of the
 //                               symmetry axis k (the quotient SO(3)/SO(2) = S², 2 DOF; exactly

@@ -1,5 +1,5 @@
 // The Scaling Series annealed particle filter (Petrovskaya & Khatib, T-RO 2011; paper §3.2 and
-// Algorithm 2 in Appendix A; reference/algorithms.md §1).
+// Algorithm 2 in Appendix A; docs/design.md "Algorithms").
 //
 //   δ_0 = radius of V_0;  for n = 1..N:
 //     δ_n = zoom·δ_{n−1} (δ_{n−1} when a capped cover's weights are flat, below);  τ_n = max(1,
@@ -67,7 +67,7 @@ struct ScalingSeriesParams {
   /// δ*_r, the terminal rotation radius (rad). Range > 0; default 0.1° (Appendix A). Recorded
   /// and echoed only: τ follows the translational ratio (see the header comment).
   double final_rotation_radius = 0.1 * kPi / 180.0;
-  /// Radius factor per iteration, in (0, 1); default 2^(−1/6) (reference/algorithms.md §1.1:
+  /// Radius factor per iteration, in (0, 1); default 2^(−1/6) (docs/design.md "Algorithms":
   /// 2^(−1/d), d = 6, halves the volume of a 6D ball each step).
   double zoom = 0.8908987181403393;
   /// Hold the zoom after a capped cover whose annealed weights have an effective sample size
@@ -89,7 +89,7 @@ struct ScalingSeriesParams {
   /// asks for 10^4–10^5 particles per iteration on 20-point clouds, whose posteriors are broad
   /// in orientation; 3000 keeps an estimate near 0.1–0.3 s on 2 cores).
   std::size_t max_particles = 3000;
-  /// Prune resamples |X̄| draws (reference/algorithms.md §1.3) but at most
+  /// Prune resamples |X̄| draws (docs/design.md "Algorithms") but at most
   /// max_particles / capped_draws_per_survivor, so that when the next cover is capped each
   /// survivor's ball still gets about this many draws. With 1 (resample |X̄|, the reference's
   /// rule) a capped cover gives ~1.7 draws per ball: every parent has about one child, and

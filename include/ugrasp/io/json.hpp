@@ -8,7 +8,7 @@
 
 namespace ugrasp::io {
 
-/// {"position": [x, y, z], "orientation": [w, x, y, z]} (DESIGN "Units and frames").
+/// {"position": [x, y, z], "orientation": [w, x, y, z]} (docs/design.md "Units and frames").
 nlohmann::json pose_to_json(const Pose& p);
 /// Inverse of pose_to_json; InputError names `where` and the missing or malformed field.
 Pose pose_from_json(const nlohmann::json& j, const std::string& where);

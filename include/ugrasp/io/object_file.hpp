@@ -54,7 +54,7 @@ struct ObjectModel {
   std::string path;         ///< the YAML file it was read from
   std::string name;         ///< `name`
   std::string description;  ///< `description`, may be empty
-  AnyShape shape;           ///< the model, in its own frame (DESIGN "Object frames")
+  AnyShape shape;           ///< the model, in its own frame (docs/design.md "Object frames")
   TextureHints texture;
 };
 

@@ -1,4 +1,5 @@
-// Writing results so that a failed run never leaves a half-written file (DESIGN "Exit codes").
+// Writing results so that a failed run never leaves a half-written file (docs/design.md "Exit
+// codes").
 //
 // write_file_atomically writes to "<path>.tmp.<pid>" in the same directory, flushes, then
 // renames over <path>; on any error the temporary is removed and InputError names the path.

@@ -1,5 +1,5 @@
 // Point clouds: a plain value type and readers/writers for PLY, PCD v0.7 and .xyz text
-// (DESIGN "Command line": metres, world frame). Formats in detail: docs/io.md.
+// (docs/design.md "Command line": metres, world frame). Formats in detail: docs/io.md.
 //
 // Reading: PLY (ascii, binary_little_endian; any scalar properties and list properties, in any
 // element, are skipped correctly; the "vertex" element must have float or double x, y, z),

@@ -1,4 +1,4 @@
-// The command line's shape SPEC (DESIGN "Command line"):
+// The command line's shape SPEC (docs/design.md "Command line"):
 //   box:SX,SY,SZ        full side lengths (m)
 //   cylinder:R,H        radius and height (m), axis z
 //   sphere:R            radius (m)

@@ -1,5 +1,5 @@
 // Serial kinematic chains in standard Denavit-Hartenberg form (iKin's convention,
-// reference/icub.md §0):
+// docs/design.md "iCub facts"):
 //
 //   T_root->tip(q) = H0 · Π_i H_i(θ_i) · HN,   H_i = Rz(θ_i)·Tz(d_i)·Tx(a_i)·Rx(α_i),
 //   θ_i = q_link,i + offset_i,                  q_link = C·q + bias.

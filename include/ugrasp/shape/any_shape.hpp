@@ -30,7 +30,7 @@ inline std::string format_number(double x) {
 }
 }  // namespace detail
 
-/// The kind's SPEC keyword (DESIGN "Command line"): "sphere", "cylinder", "box", "mesh".
+/// The kind's SPEC keyword (docs/design.md "Command line"): "sphere", "cylinder", "box", "mesh".
 inline std::string_view kind_name(const Sphere&) { return "sphere"; }
 inline std::string_view kind_name(const Cylinder&) { return "cylinder"; }
 inline std::string_view kind_name(const Box&) { return "box"; }

@@ -1,5 +1,5 @@
 // Box centred on its frame origin, edges along the frame axes, full side lengths (sx, sy, sz)
-// (DESIGN "Object frames"; the same convention as fcl::Box).
+// (docs/design.md "Object frames"; the same convention as fcl::Box).
 //
 // Header-only and allocation-free in the queries. Immutable once built: const queries are
 // thread-safe.

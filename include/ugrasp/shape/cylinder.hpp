@@ -1,6 +1,6 @@
 // Solid cylinder centred on its frame origin, axis z, radius r, height H (from z = -H/2 to
-// z = +H/2; DESIGN "Object frames"; the same convention as fcl::Cylinder). Its surface is the
-// side plus two caps.
+// z = +H/2; docs/design.md "Object frames"; the same convention as fcl::Cylinder). Its surface is
+// the side plus two caps.
 //
 // Header-only and allocation-free in the queries. Immutable once built: const queries are
 // thread-safe.

@@ -1,13 +1,15 @@
 // FCL collision geometry for the shape models (FCL 0.7, double precision), for the collision and
 // distance queries of the grasp and reach stages. FCL itself is not included here (it is a heavy
-// header, deps.md): include <fcl/fcl.h> (or the narrow headers) where you call fcl::distance.
+// header, docs/design.md "Dependencies"): include <fcl/fcl.h> (or the narrow headers) where you
+// call fcl::distance.
 //
 // Primitives map to FCL primitives with the same conventions (centred, cylinder axis z, box full
 // sides). Meshes map to fcl::BVHModel<fcl::OBBRSSd> over their triangles (a surface: FCL reports
-// no collision for a mesh fully inside another, algorithms.md 7.2), or to the fcl::Convex of their
-// convex hull, a solid whose GJK distance is ~100x faster (algorithms.md 7.3).
+// no collision for a mesh fully inside another, docs/design.md "Algorithms"), or to the fcl::Convex
+// of their convex hull, a solid whose GJK distance is ~100x faster (docs/design.md "Algorithms").
 //
-// FCL gotchas this project measured (deps.md 3, algorithms.md 7.2), for callers:
+// FCL gotchas this project measured (docs/design.md "Dependencies", docs/design.md "Algorithms"),
+// for callers:
 //  - distances between a mesh and a primitive are right, but their nearest points are not
 //    (swapped for box-mesh, wrong frame for sphere-mesh): for points, use fcl_triangle_model() on
 //    both sides (mesh-mesh nearest points are right);

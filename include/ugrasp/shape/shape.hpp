@@ -1,7 +1,7 @@
 // The shape-model concept: what every stage needs to know about an object of known shape.
 //
-// All queries are in the shape's own frame (DESIGN "Object frames"). A model is immutable once
-// built, so const queries are thread-safe; a model must outlive the estimators that use it.
+// All queries are in the shape's own frame (docs/design.md "Object frames"). A model is immutable
+// once built, so const queries are thread-safe; a model must outlive the estimators that use it.
 //
 // A user can bring their own shape: any type satisfying `ugrasp::Shape` works with the
 // likelihood, the Scaling Series and the synthetic cloud generator.
@@ -35,7 +35,7 @@ struct Symmetry {
   bool isotropic = false;
 };
 
-/// Visible means the outward normal faces the viewpoint: n . (viewpoint - x) > 0 (DESIGN
+/// Visible means the outward normal faces the viewpoint: n . (viewpoint - x) > 0 (docs/design.md
 /// "Visibility"). Exact for convex shapes.
 inline bool faces_viewpoint(const Vec3& x, const Vec3& n, const Vec3& viewpoint) {
   return n.dot(viewpoint - x) > 0.0;

@@ -1,5 +1,5 @@
-// TriangleMesh: a shape model given by triangles (DESIGN "Object frames": the file's frame times
-// `scale`), with exact, sublinear closest and closest-visible point queries.
+// TriangleMesh: a shape model given by triangles (docs/design.md "Object frames": the file's frame
+// times `scale`), with exact, sublinear closest and closest-visible point queries.
 //
 // Building a mesh (constructor or from_file):
 //  - vertices are welded by position (exactly equal coordinates by default, or within
@@ -15,10 +15,10 @@
 // over the triangles facing the viewpoint) and sublinear: an 8-wide bounding-volume hierarchy of
 // boxes, branch and bound, nodes culled when their normals all face away from the viewpoint, and
 // for small meshes a grid of candidate lists around it (docs/shapes.md). Visibility is per
-// triangle: triangle t is visible from v iff n_t . (v - a_t) > 0 with a_t its first vertex (DESIGN
-// "Visibility"; exact for convex meshes, the paper's approximation otherwise). The normal returned
-// with a point is the face normal of the triangle it lies on; on an edge or vertex shared by
-// several triangles at the same distance it is the first one found (deterministic).
+// triangle: triangle t is visible from v iff n_t . (v - a_t) > 0 with a_t its first vertex
+// (docs/design.md "Visibility"; exact for convex meshes, the paper's approximation otherwise). The
+// normal returned with a point is the face normal of the triangle it lies on; on an edge or vertex
+// shared by several triangles at the same distance it is the first one found (deterministic).
 //
 // Lifetime and thread-safety: a TriangleMesh is an immutable value with shared, reference-counted
 // geometry, so copies are cheap (AnyShape holds one by value) and const queries may run from any

@@ -5,7 +5,7 @@
 //  1. M = options.points measurements; K = round(outlier_fraction * M) of them are outliers and
 //     M - K are surface measurements. Which indices are outliers is drawn at random.
 //  2. A surface measurement starts from a surface point x (object frame) with outward normal n
-//     that is visible from the viewpoint v (object frame): n . (v - x) > 0 (DESIGN
+//     that is visible from the viewpoint v (object frame): n . (v - x) > 0 (docs/design.md
 //     "Visibility"), and, when `occlusion` is on and the shape is a triangle mesh, not hidden:
 //     the open segment from x to v crosses no triangle (exact ray-triangle tests; convex shapes
 //     need none; other user shapes get the facing test only).
@@ -19,7 +19,8 @@
 //     w(x) / exp(kd + kv) <= 1.
 //  4. The measurement is d = pose * x + e, e ~ N(0, C) with C = sigma^2 (I + (s^2 - 1) r r^T),
 //     r the unit viewing ray from the viewpoint to the point and s = depth_stretch (s = 1:
-//     isotropic, DESIGN "Sensor noise"; the paper tried doubling the depth variance, s = sqrt 2).
+//     isotropic, docs/design.md "Sensor noise"; the paper tried doubling the depth variance, s =
+//     sqrt 2).
 //  5. An outlier is uniform in the axis-aligned world box that holds the posed shape's bounding
 //     box, grown by outlier_margin on every side.
 //
@@ -64,8 +65,8 @@ struct DensityBias {
 struct SynthOptions {
   /// M, the number of measurements, in [1, 10^7]. The paper's clouds have 8-25 points (§5.3).
   std::size_t points = 20;
-  /// Noise standard deviation per axis, metres (>= 0). 0.005 is the paper's C (DESIGN "Sensor
-  /// noise", §5.2 Eq. (11)); 0 gives the paper's noise-free "perfect measurements" (§5.4).
+  /// Noise standard deviation per axis, metres (>= 0). 0.005 is the paper's C (docs/design.md
+  /// "Sensor noise", §5.2 Eq. (11)); 0 gives the paper's noise-free "perfect measurements" (§5.4).
   double sigma = 0.005;
   /// s > 0: the standard deviation along the viewing ray is s * sigma. 1 = isotropic.
   double depth_stretch = 1.0;
