@@ -369,6 +369,13 @@ class SceneReader {
     expect_map(n, "camera", "calibration:, images:, roi:, left_pose: or head_joints:");
     allow_keys(n, "camera", {"calibration", "images", "roi", "left_pose", "head_joints"});
     SceneCamera c;
+    // A camera to render from gives only where it is: none of calibration, images and roi.
+    if (n["calibration"] || n["images"] || n["roi"]) recording(n, c);
+    pose_or_joints(n, c);
+    return c;
+  }
+
+  void recording(const YAML::Node& n, SceneCamera& c) const {
     c.calibration = path_field(required(n, "calibration", "camera"), "camera.calibration");
     const YAML::Node images = required(n, "images", "camera");
     expect_map(images, "camera.images", "left:, right:");
@@ -386,7 +393,9 @@ class SceneReader {
              std::string("(") + (i == 2 ? "w" : "h") + ") must be > 0");
     if (c.roi[2] > INT_MAX - c.roi[0] || c.roi[3] > INT_MAX - c.roi[1])
       fail(roi, "camera.roi", "is too large (x + w and y + h must fit an int)");
+  }
 
+  void pose_or_joints(const YAML::Node& n, SceneCamera& c) const {
     const YAML::Node lp = n["left_pose"], hj = n["head_joints"];
     if (lp && hj) fail(n, "camera", "gives both 'left_pose' and 'head_joints': give one of them");
     if (!lp && !hj) fail(n, "camera", "needs 'left_pose' or 'head_joints'");
@@ -395,7 +404,6 @@ class SceneReader {
       c.head_joints = numbers(hj, "camera.head_joints");
       if (c.head_joints.empty()) fail(hj, "camera.head_joints", "must not be empty");
     }
-    return c;
   }
 
   std::string path_;
@@ -486,14 +494,16 @@ std::string scene_yaml(const Scene& s) {
   if (s.camera) {
     const SceneCamera& c = *s.camera;
     out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "calibration" << YAML::Value << relative_to(c.calibration, base);
-    out << YAML::Key << "images" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "left" << YAML::Value << relative_to(c.left_image, base);
-    out << YAML::Key << "right" << YAML::Value << relative_to(c.right_image, base);
-    out << YAML::EndMap;
-    out << YAML::Key << "roi" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (int v : c.roi) out << v;
-    out << YAML::EndSeq;
+    if (c.recorded()) {
+      out << YAML::Key << "calibration" << YAML::Value << relative_to(c.calibration, base);
+      out << YAML::Key << "images" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      out << YAML::Key << "left" << YAML::Value << relative_to(c.left_image, base);
+      out << YAML::Key << "right" << YAML::Value << relative_to(c.right_image, base);
+      out << YAML::EndMap;
+      out << YAML::Key << "roi" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int v : c.roi) out << v;
+      out << YAML::EndSeq;
+    }
     if (c.left_pose) {
       out << YAML::Key << "left_pose" << YAML::Value;
       emit_pose(out, *c.left_pose);

@@ -12,6 +12,7 @@
 //   object: box:0.055,0.035,0.085         # shape SPEC or object file, optional
 //   camera: {calibration: calib.yaml, images: {left: l.png, right: r.png}, roi: [x, y, w, h],
 //            left_pose: {position: [...], orientation: [...]}}   # or head_joints: [...]
+//     # a scene to render (ugrasp render) gives only left_pose or head_joints
 //   truth: {position: [...], orientation: [...]}                 # optional
 //
 // Poses map box/object/camera frames into the world (the robot's root frame): p_world = R p + t.
@@ -42,7 +43,8 @@ struct SceneBox {
   Vec3 size = Vec3::Zero();  ///< full side lengths along the box's own x, y, z (m), each > 0
 };
 
-/// A recorded stereo pair and where the cameras were.
+/// A recorded stereo pair and where the cameras were; or, for a scene to render, only where the
+/// cameras are (calibration, images and roi are then all absent: empty strings, zero roi).
 struct SceneCamera {
   std::string calibration;  ///< OpenCV stereo calibration file, resolved (not opened here)
   std::string left_image;   ///< resolved (not opened here)
@@ -50,6 +52,8 @@ struct SceneCamera {
   /// Table rectangle in the left image, pixels: x, y >= 0 and w, h > 0 (checked against the
   /// image size when the image is read).
   std::array<int, 4> roi{};
+  /// Whether the block records a pair (calibration, images and roi are given, all three).
+  bool recorded() const { return !left_image.empty(); }
   /// Exactly one of the next two is set: the left camera's optical frame (x right, y down,
   /// z forward) in the world, or the robot's head joints (rad, in the eye chains' robot-joint
   /// order; the count is checked against the chains by the caller).
