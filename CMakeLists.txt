@@ -44,8 +44,9 @@ ugrasp_add_component(estimate DEPS shape PRIVATE_DEPS nlohmann_json::nlohmann_js
 ugrasp_add_component(robot DEPS core PRIVATE_DEPS yaml-cpp)
 ugrasp_add_component(grasp DEPS shape robot estimate PRIVATE_DEPS fcl Qhull::qhull_r)
 ugrasp_add_component(plan DEPS grasp PRIVATE_DEPS ugrasp_ompl fcl)
-ugrasp_add_component(vision DEPS core PRIVATE_DEPS ${OpenCV_LIBS})
+ugrasp_add_component(vision DEPS core robot io PRIVATE_DEPS ${OpenCV_LIBS})
 ugrasp_add_component(render DEPS core shape robot io vision PRIVATE_DEPS ${OpenCV_LIBS})
+ugrasp_add_component(report DEPS shape robot grasp estimate io vision PRIVATE_DEPS ${OpenCV_LIBS})
 
 # The umbrella target users link: ugrasp::ugrasp.
 add_library(ugrasp INTERFACE)

@@ -17,6 +17,13 @@ inline cv::Mat to_mat(const GrayImageView& v) {
                  static_cast<std::size_t>(v.stride));
 }
 
+/// A cv::Mat header (CV_8UC3, R G B order) over the image's pixels (no copy). The cast is for
+/// OpenCV's constructor only: write through it only when `image` is yours to modify.
+inline cv::Mat to_mat(const ColorImage& image) {
+  return cv::Mat(image.height, image.width, CV_8UC3,
+                 const_cast<std::uint8_t*>(image.pixels.data()));
+}
+
 /// Throws InputError(where, ...) for an empty view or one whose stride is below its width.
 inline void check_view(const GrayImageView& v, const std::string& where) {
   if (v.empty()) throw InputError(where, "the image is empty");

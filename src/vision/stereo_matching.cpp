@@ -2,6 +2,7 @@
 #include "ugrasp/vision/stereo_matching.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -15,6 +16,12 @@ namespace ugrasp::vision {
 namespace {
 
 constexpr int kOrbDefaultFeatures = 5000;
+// Pixels kept around the mask's and ROI's bounding box for detection (header comment).
+constexpr int kDetectionMargin = 32;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 struct Features {
   std::vector<cv::KeyPoint> keypoints;
@@ -50,8 +57,7 @@ cv::Mat feature_mask(const StereoView& v, const std::string& side) {
   }
   if (v.roi) {
     const PixelRect& r = *v.roi;
-    if (r.width <= 0 || r.height <= 0 || r.x < 0 || r.y < 0 || r.x > v.image.width - r.width ||
-        r.y > v.image.height - r.height)
+    if (!r.inside(v.image.width, v.image.height))
       throw InputError(side + " roi", "the rectangle (" + std::to_string(r.x) + ", " +
                                           std::to_string(r.y) + ", " + std::to_string(r.width) +
                                           "x" + std::to_string(r.height) +
@@ -67,7 +73,23 @@ Features detect(const StereoView& v, const StereoMatchOptions& o, const std::str
   Features f;
   const cv::Mat mask = feature_mask(v, side);
   const cv::Ptr<cv::Feature2D> det = make_detector(o);
-  det->detectAndCompute(detail::to_mat(v.image), mask, f.keypoints, f.descriptors);
+  const cv::Mat image = detail::to_mat(v.image);
+  if (mask.empty()) {
+    det->detectAndCompute(image, mask, f.keypoints, f.descriptors);
+  } else {
+    const cv::Rect box = cv::boundingRect(mask);
+    if (box.area() == 0) return f;  // nothing allowed
+    const int x0 = std::max(0, box.x - kDetectionMargin);
+    const int y0 = std::max(0, box.y - kDetectionMargin);
+    const int x1 = std::min(image.cols, box.x + box.width + kDetectionMargin);
+    const int y1 = std::min(image.rows, box.y + box.height + kDetectionMargin);
+    const cv::Rect crop(x0, y0, x1 - x0, y1 - y0);
+    det->detectAndCompute(image(crop), mask(crop), f.keypoints, f.descriptors);
+    for (cv::KeyPoint& k : f.keypoints) {
+      k.pt.x += static_cast<float>(x0);
+      k.pt.y += static_cast<float>(y0);
+    }
+  }
   if (o.features == FeatureType::kAkaze && o.max_features > 0 &&
       static_cast<int>(f.keypoints.size()) > o.max_features) {
     // AKAZE has no cap of its own: keep the strongest responses.
@@ -139,8 +161,11 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
   check_image(right.image, c, "right");
   validate_stereo_calibration(c, "calibration");
 
-  const Features fl = detect(left, o, "left"), fr = detect(right, o, "right");
   StereoMatchResult res;
+  auto t0 = std::chrono::steady_clock::now();
+  const Features fl = detect(left, o, "left"), fr = detect(right, o, "right");
+  res.timings.features = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
   res.keypoints_left = positions(fl.keypoints);
   res.keypoints_right = positions(fr.keypoints);
   const std::size_t nl = res.keypoints_left.size(), nr = res.keypoints_right.size();
@@ -210,7 +235,10 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
     ml.push_back(ul[i]);
     mr.push_back(ur[b.j]);
   }
+  res.timings.matching = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
   res.triangulation = triangulate_undistorted(c, ml, mr, o.triangulation);
+  res.timings.triangulation = seconds_since(t0);
   return res;
 }
 

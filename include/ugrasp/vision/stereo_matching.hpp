@@ -2,7 +2,10 @@
 // matching with the calibration, 3-D points in the left camera frame.
 //
 //   1. Features (SIFT by default; ORB or AKAZE) are detected and described in each image,
-//      optionally only inside a mask (non-zero pixels) and a rectangle (ROI).
+//      optionally only inside a mask (non-zero pixels) and a rectangle (ROI). With either,
+//      detection runs on the bounding box of the allowed pixels widened by 32 px (clipped to the
+//      image): the scale space of a small object costs a fraction of the whole image's, and the
+//      margin holds the descriptors' support.
 //   2. Keypoints are undistorted (undistort_pixels). For each left feature, the candidates are
 //      the right features within `epipolar_tolerance` (1.5 px, §5.1) of its epipolar line F·x_l
 //      in the right image (F from M1, M2, R, T; calibration.hpp); the match is the candidate
@@ -35,11 +38,6 @@ enum class FeatureType { kSift, kOrb, kAkaze };
 /// "sift", "orb", "akaze" -> the type; anything else throws InputError(where, ...).
 FeatureType parse_feature_type(const std::string& text, const std::string& where);
 const char* feature_type_name(FeatureType type);
-
-/// Pixel rectangle [x, x + width) × [y, y + height).
-struct PixelRect {
-  int x = 0, y = 0, width = 0, height = 0;
-};
 
 /// One image of the pair with where to look for features.
 struct StereoView {
@@ -75,6 +73,13 @@ struct StereoMatch {
   double epipolar_distance = 0;  // px, in the undistorted right image
 };
 
+/// Wall-clock seconds per stage of match_stereo.
+struct StereoMatchTimings {
+  double features = 0;       ///< detection and description, both images
+  double matching = 0;       ///< undistortion and the epipolar search
+  double triangulation = 0;  ///< triangulation and its tests
+};
+
 struct StereoMatchResult {
   std::vector<Vec2> keypoints_left, keypoints_right;  // every feature detected (pixels)
   std::size_t left_with_candidates = 0;  // left features with >= 1 right feature on the line
@@ -83,6 +88,7 @@ struct StereoMatchResult {
   std::vector<StereoMatch> matches;      // what survived the epipolar test (and the options)
   /// Points for matches[triangulation.index[k]], left camera frame, metres.
   Triangulation triangulation;
+  StereoMatchTimings timings;
 };
 
 /// Matches and triangulates one stereo pair. Throws InputError when an image is empty or its

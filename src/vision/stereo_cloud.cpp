@@ -1,0 +1,245 @@
+// The stereo perception chain on a scene's recorded pair, and its debug images.
+#include "ugrasp/vision/stereo_cloud.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cv_bridge.hpp"
+#include "ugrasp/core/error.hpp"
+
+namespace ugrasp::vision {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// Throws InputError(file, ...) from an error of the library's own naming ("left image: ...").
+[[noreturn]] void rethrow_named(const InputError& e, const StereoInput& in) {
+  const std::string msg = e.what();
+  if (msg.rfind("left ", 0) == 0) throw InputError(in.left_file, msg);
+  if (msg.rfind("right ", 0) == 0) throw InputError(in.right_file, msg);
+  throw e;
+}
+
+cv::Mat bgr_of(const ColorImage& image) {
+  cv::Mat bgr;
+  cv::cvtColor(detail::to_mat(image), bgr, cv::COLOR_RGB2BGR);
+  return bgr;
+}
+
+void write_bgr(const std::string& path, const cv::Mat& bgr, std::vector<std::string>& written) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, bgr);
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "cannot write the PNG: " + e.err);
+  }
+  if (!ok) throw InputError(path, "cannot write the PNG");
+  written.push_back(path);
+}
+
+cv::Mat undistorted(const cv::Mat& bgr, const Mat3& M, const Eigen::VectorXd& D) {
+  cv::Mat d(1, static_cast<int>(D.size()), CV_64F);
+  for (int i = 0; i < d.cols; ++i) d.at<double>(0, i) = D(i);
+  cv::Mat out;
+  cv::undistort(bgr, out, detail::to_cv(M), d);
+  return out;
+}
+
+cv::Mat masked(const cv::Mat& bgr, const Segmentation& s) {
+  cv::Mat out(bgr.size(), bgr.type(), cv::Scalar(0, 0, 0));
+  const cv::Mat mask(s.mask.height, s.mask.width, CV_8UC1,
+                     const_cast<std::uint8_t*>(s.mask.pixels.data()));
+  bgr.copyTo(out, mask);
+  cv::rectangle(out, cv::Rect(s.roi.x, s.roi.y, s.roi.width, s.roi.height), cv::Scalar(0, 255, 0),
+                1);
+  return out;
+}
+
+cv::Mat with_features(const cv::Mat& bgr, const std::vector<Vec2>& k) {
+  cv::Mat out = bgr.clone();
+  for (const Vec2& p : k)
+    cv::circle(
+        out, cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))),
+        3, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+  return out;
+}
+
+}  // namespace
+
+Pose left_camera_pose(const io::Scene& scene, const robot::RobotModel& model) {
+  if (!scene.camera) throw InputError(scene.path, "camera: missing (no recorded stereo pair)");
+  const io::SceneCamera& cam = *scene.camera;
+  if (cam.left_pose) return *cam.left_pose;
+  const robot::Camera& left = model.camera("left");
+  const robot::KinematicChain& chain = model.chain(left.chain);
+  if (static_cast<int>(cam.head_joints.size()) != chain.num_joints())
+    throw InputError(scene.path, "camera.head_joints: " + std::to_string(cam.head_joints.size()) +
+                                     " values, the chain " + chain.name() + " of camera 'left' (" +
+                                     model.file + ") has " + std::to_string(chain.num_joints()) +
+                                     " joints");
+  robot::JointVector q(chain.num_joints());
+  for (int i = 0; i < chain.num_joints(); ++i) q(i) = cam.head_joints[static_cast<std::size_t>(i)];
+  return chain.tip_pose(q);
+}
+
+StereoInput load_stereo_input(const io::Scene& scene) {
+  if (!scene.camera) throw InputError(scene.path, "camera: missing (no recorded stereo pair)");
+  const io::SceneCamera& cam = *scene.camera;
+  if (cam.calibration.empty() || cam.left_image.empty() || cam.right_image.empty())
+    throw InputError(scene.path,
+                     "camera: records no stereo pair (give calibration, images and roi)");
+  StereoInput in;
+  in.scene_file = scene.path;
+  in.calibration_file = cam.calibration;
+  in.left_file = cam.left_image;
+  in.right_file = cam.right_image;
+  // Everything is read and checked before anything is computed.
+  in.calibration = read_stereo_calibration(cam.calibration);
+  in.left = read_color_image(cam.left_image);
+  in.right = read_color_image(cam.right_image);
+  if (in.right.width != in.left.width || in.right.height != in.left.height)
+    throw InputError(cam.right_image, "is " + size_text(in.right.width, in.right.height) +
+                                          ", the left image " + cam.left_image + " is " +
+                                          size_text(in.left.width, in.left.height));
+  if (in.left.width != in.calibration.image_width || in.left.height != in.calibration.image_height)
+    throw InputError(cam.calibration,
+                     "keys image_width, image_height: the calibration is for " +
+                         size_text(in.calibration.image_width, in.calibration.image_height) +
+                         ", the images (" + cam.left_image + ") are " +
+                         size_text(in.left.width, in.left.height));
+  in.roi = {cam.roi[0], cam.roi[1], cam.roi[2], cam.roi[3]};
+  if (!in.roi.inside(in.left.width, in.left.height))
+    throw InputError(
+        scene.path, "camera.roi: [" + std::to_string(in.roi.x) + ", " + std::to_string(in.roi.y) +
+                        ", " + std::to_string(in.roi.width) + ", " + std::to_string(in.roi.height) +
+                        "] leaves the " + size_text(in.left.width, in.left.height) +
+                        " left image " + cam.left_image);
+  if (cam.left_pose) {
+    in.left_camera = *cam.left_pose;
+  } else {
+    const robot::RobotModel model = robot::load_robot_model(scene.robot);
+    in.left_camera = left_camera_pose(scene, model);
+  }
+  return in;
+}
+
+void validate_stereo_cloud_options(const StereoCloudOptions& o) {
+  validate_segmentation_options(o.segment);
+  if (!(o.roi_min_depth > 0) || !std::isfinite(o.roi_min_depth))
+    throw InputError("roi_min_depth", "must be a positive, finite depth in metres");
+  if (!(o.roi_max_depth > o.roi_min_depth) || !std::isfinite(o.roi_max_depth))
+    throw InputError("roi_max_depth", "must be finite and above roi_min_depth");
+}
+
+StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& o) {
+  validate_stereo_cloud_options(o);
+  const Clock::time_point start = Clock::now();
+  StereoCloudResult r;
+  r.left_camera = in.left_camera;
+
+  Clock::time_point t0 = Clock::now();
+  if (o.segmentation) {
+    try {
+      r.left_segmentation = segment_object(in.left, in.roi, o.segment);
+      const PixelRect right_roi =
+          transfer_roi(in.calibration, in.roi, o.roi_min_depth, o.roi_max_depth);
+      r.right_segmentation = segment_object(in.right, right_roi, o.segment);
+    } catch (const InputError& e) {
+      std::string msg = e.what();
+      if (msg.rfind("roi: ", 0) == 0) msg = msg.substr(5);
+      throw InputError(in.scene_file, "camera.roi: " + msg);
+    }
+  }
+  r.timings.segmentation = o.segmentation ? seconds_since(t0) : 0.0;
+
+  t0 = Clock::now();
+  const GrayImage gl = to_gray(in.left), gr = to_gray(in.right);
+  const double gray_seconds = seconds_since(t0);
+  StereoView lv, rv;
+  lv.image = gl.view();
+  rv.image = gr.view();
+  if (o.segmentation) {
+    lv.mask = r.left_segmentation->mask.view();
+    rv.mask = r.right_segmentation->mask.view();
+  }
+  try {
+    r.match = match_stereo(lv, rv, in.calibration, o.matching);
+  } catch (const InputError& e) {
+    rethrow_named(e, in);
+  }
+  r.timings.features = gray_seconds + r.match.timings.features;
+  r.timings.matching = r.match.timings.matching;
+
+  t0 = Clock::now();
+  const Triangulation& tri = r.match.triangulation;
+  r.camera_points = tri.points;
+  r.cloud.points.reserve(tri.points.size());
+  for (const Vec3& p : tri.points) r.cloud.points.push_back(in.left_camera * p);
+  r.cloud.viewpoint = in.left_camera;
+  r.timings.triangulation = r.match.timings.triangulation + seconds_since(t0);
+
+  StereoCloudCounts& c = r.counts;
+  c.features_left = r.match.keypoints_left.size();
+  c.features_right = r.match.keypoints_right.size();
+  c.left_with_candidates = r.match.left_with_candidates;
+  c.rejected_ratio = r.match.rejected_ratio;
+  c.rejected_left_right = r.match.rejected_left_right;
+  c.matches = r.match.matches.size();
+  c.rejected_depth = tri.rejected_depth;
+  c.rejected_reprojection = tri.rejected_reprojection;
+  c.points = tri.points.size();
+  r.timings.total = seconds_since(start);
+  return r;
+}
+
+StereoCloudResult stereo_cloud(const io::Scene& scene, const StereoCloudOptions& options) {
+  validate_stereo_cloud_options(options);
+  return stereo_cloud(load_stereo_input(scene), options);
+}
+
+std::vector<std::string> write_stereo_debug_images(const std::string& dir, const StereoInput& in,
+                                                   const StereoCloudResult& r) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "is not a directory");
+  auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
+  std::vector<std::string> written;
+  const cv::Mat l = bgr_of(in.left), rr = bgr_of(in.right);
+  write_bgr(path("left.png"), l, written);
+  write_bgr(path("right.png"), rr, written);
+  write_bgr(path("left_undistorted.png"), undistorted(l, in.calibration.M1, in.calibration.D1),
+            written);
+  write_bgr(path("right_undistorted.png"), undistorted(rr, in.calibration.M2, in.calibration.D2),
+            written);
+  if (r.left_segmentation && r.right_segmentation) {
+    write_bgr(path("left_mask.png"), masked(l, *r.left_segmentation), written);
+    write_bgr(path("right_mask.png"), masked(rr, *r.right_segmentation), written);
+  }
+  write_bgr(path("left_features.png"), with_features(l, r.match.keypoints_left), written);
+  write_bgr(path("right_features.png"), with_features(rr, r.match.keypoints_right), written);
+
+  cv::Mat pair;
+  cv::hconcat(l, rr, pair);
+  std::vector<bool> kept(r.match.matches.size(), false);
+  for (std::size_t k : r.match.triangulation.index) kept[k] = true;
+  for (std::size_t i = 0; i < r.match.matches.size(); ++i) {
+    const StereoMatch& m = r.match.matches[i];
+    const cv::Point2d a(m.left.x(), m.left.y()), b(m.right.x() + l.cols, m.right.y());
+    cv::line(pair, a, b, kept[i] ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+  }
+  write_bgr(path("matches.png"), pair, written);
+  return written;
+}
+
+}  // namespace ugrasp::vision
