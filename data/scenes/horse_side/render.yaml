@@ -1,0 +1,14 @@
+# Render input: The toy horse (../../objects/horse.yaml) standing on its hooves on the table, turned 90
+# degrees about z so its flank faces the robot (paper Fig. 3).
+# `ugrasp render --scene render.yaml -o .` (../render_all.sh) writes left.png, right.png,
+# calib.yaml and scene.yaml next to it. Frames and units: docs/scenes.md.
+format: ugrasp.scene/1
+robot: ../../robots/icub.yaml
+arm: right
+start_joints: [0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0]
+table: {position: [-0.45, 0.0, -0.165], orientation: [1, 0, 0, 0], size: [0.6, 1.2, 0.03]}
+object: ../../objects/horse.yaml
+# Head joints (rad): torso pitch, roll, yaw, neck pitch, roll, yaw, eyes tilt, version,
+# vergence; chosen so the object centre projects near both image centres.
+camera: {head_joints: [0, 0, 0, -0.4886, 0, -0.2268, -0.6108, 0, 0.1396]}
+truth: {position: [-0.3, 0.1, -0.1246], orientation: [0.7071067811865476, 0, 0, 0.7071067811865475]}
