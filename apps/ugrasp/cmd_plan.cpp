@@ -2,10 +2,12 @@
 // §4.2, Eq. (10) (include/ugrasp/plan/reach_planner.hpp, docs/plan.md).
 //
 //   ugrasp plan --scene scene.yaml --particles particles.json --grasps grasps.json
-//               [--planner bitrrt|rrtconnect] [--time-limit S] [--seed K] [-o path.json]
+//               [--planner bitrrt|ompl-bitrrt|rrtconnect] [--time-limit S] [--max-grasps N]
+//               [--seed K] [--threads T] [-o path.json]
 //
-// Everything is read and checked before planning; bad input exits 2 naming the file and field,
-// no reachable pre-grasp or no path within the time limit exits 3, and no output file is
+// Everything is read and checked before planning; bad input exits 2 naming the file and field.
+// The grasps are tried best first, each searched in its share of the time limit; exit 3 when
+// none of them is reached (no valid pre-grasp, or no path within its share). No output file is
 // written then.
 #include <cmath>
 #include <fstream>
@@ -31,7 +33,7 @@ struct PlanArgs {
   std::string scene, particles, grasps, output;
   std::string planner = "bitrrt";
   std::string time_limit, seed, representatives, shortcuts, pregrasp_distance, clearance,
-      resolution, range, nfail_max, init_temperature;
+      resolution, range, nfail_max, init_temperature, max_grasps, threads;
 };
 
 std::string def(double v) { return "default " + ugrasp::detail::format_number(v); }
@@ -51,6 +53,9 @@ plan::ReachPlannerOptions options_from(const PlanArgs& a) {
     if (!text.empty()) out = io::parse_number(text, what);
   };
   number(a.time_limit, o.time_limit, "--time-limit");
+  if (!a.max_grasps.empty())
+    o.max_grasps = int(io::parse_count(a.max_grasps, 1, 1000, "--max-grasps"));
+  if (!a.threads.empty()) o.threads = unsigned(io::parse_count(a.threads, 0, 1024, "--threads"));
   if (!a.seed.empty()) o.seed = std::uint32_t(io::parse_count(a.seed, 0, UINT32_MAX, "--seed"));
   if (!a.representatives.empty())
     o.representatives.count =
@@ -157,6 +162,7 @@ ordered_json path_json(const plan::ReachPath& r, const PlanArgs& a,
                      {"shape", shape},
                      {"planner", plan::to_string(o.planner)},
                      {"time_limit", o.time_limit},
+                     {"max_grasps", o.max_grasps},
                      {"seed", o.seed},
                      {"range", o.range},
                      {"validity_resolution", o.validity_resolution},
@@ -185,6 +191,15 @@ ordered_json path_json(const plan::ReachPath& r, const PlanArgs& a,
                 {"approach", vec_json(g.approach)},
                 {"arm_joints", joints_json(g.arm_joints)}};
   j["skipped_grasps"] = r.skipped;
+  ordered_json tried = ordered_json::array();
+  for (const auto& t : r.attempts)
+    tried.push_back({{"index", t.index},
+                     {"goal_states", t.goal_states},
+                     {"time_share", t.time_share},
+                     {"planning_seconds", t.planning_seconds},
+                     {"reached", t.reached},
+                     {"outcome", t.outcome}});
+  j["grasps_tried"] = tried;
   j["goal_states"] = r.goal_states;
   j["representatives"] = r.representatives;
   j["pregrasp_waypoint"] = r.pregrasp_waypoint;
@@ -274,6 +289,14 @@ CommandRegistration reg_plan(
           "path) or rrtconnect (cost-blind baseline)");
       app.add_option("--time-limit", args->time_limit,
                      "Planning time limit, s in (0, 3600]; " + def(d.time_limit));
+      app.add_option("--max-grasps", args->max_grasps,
+                     "Grasps searched at most, best first, each in the time left / the searches "
+                     "still allowed, [1, 1000]; " +
+                         def(d.max_grasps));
+      app.add_option("--threads", args->threads,
+                     "Threads for the goals' IK and the waypoints' distances (the search is "
+                     "single threaded; the path does not depend on it), 0 = all cores; " +
+                         def(d.threads));
       app.add_option("--seed", args->seed,
                      "Seed of the planner's samplers and the shortcutting; " + def(d.seed));
       app.add_option(

@@ -24,6 +24,7 @@
 #include <unordered_map>
 
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/core/parallel.hpp"
 #include "ugrasp/core/random.hpp"
 #include "ugrasp/robot/ik.hpp"
 
@@ -155,6 +156,9 @@ void check_options(const ReachPlannerOptions& o) {
   if (o.pregrasp_solutions < 1 || o.pregrasp_solutions > 20)
     throw InputError(w, "pregrasp_solutions: must be in [1, 20]");
   if (!(o.approach_max_deviation > 0.0)) throw InputError(w, "approach_max_deviation: must be > 0");
+  if (o.max_grasps < 1 || o.max_grasps > 1000)
+    throw InputError(w, "max_grasps: must be in [1, 1000]");
+  if (o.threads > 1024) throw InputError(w, "threads: must be in [0, 1024]");
   if (o.shortcut_attempts < 0 || o.shortcut_attempts > 100000)
     throw InputError(w, "shortcut_attempts: must be in [0, 100000]");
   if (!(o.cost_step > 0.0 && o.cost_step <= 1.0))
@@ -283,15 +287,20 @@ void shortcut(Sampled& s, const Context& ctx, int attempts, Rng& rng, int& tried
     ++tried;
     const double old_len = length_of(s.q, i, j);
     if ((s.q[j] - s.q[i]).norm() >= old_len - 1e-9) continue;
+    // The replaced part's largest cost first: the candidate's costs are evaluated only until
+    // one exceeds it (most shortcuts fail there; the outcome is the same).
+    const double old_max = *std::max_element(s.c.begin() + long(i), s.c.begin() + long(j) + 1);
     Sampled cand;
     cand.q = subdivide(s.q[i], s.q[j], ctx.o.cost_step);
-    double new_max = 0.0;
+    bool higher = false;
     for (const auto& q : cand.q) {
       cand.c.push_back(ctx.cache(q));
-      new_max = std::max(new_max, cand.c.back());
+      if (cand.c.back() > old_max) {
+        higher = true;
+        break;
+      }
     }
-    const double old_max = *std::max_element(s.c.begin() + long(i), s.c.begin() + long(j) + 1);
-    if (new_max > old_max) continue;
+    if (higher) continue;
     if (work_of(cand.c, 0, cand.c.size() - 1) > work_of(s.c, i, j)) continue;
     if (mean_of(cand, 0, cand.q.size() - 1) > mean_of(s, i, j)) continue;
     if (!ctx.motion_valid(s.q[i], s.q[j])) continue;
@@ -307,7 +316,16 @@ void shortcut(Sampled& s, const Context& ctx, int attempts, Rng& rng, int& tried
   }
 }
 
-PathStats stats_of(const Sampled& s, const ReachCost& cost) {
+// terms(q) of every point, spread over threads (ReachCost is thread-safe; slot k per point).
+std::vector<CostTerms> terms_of(const std::vector<JointVector>& qs, const ReachCost& cost,
+                                unsigned threads) {
+  std::vector<CostTerms> t(qs.size());
+  parallel_for(qs.size(), threads, [&](std::size_t k) { t[k] = cost.terms(qs[k]); });
+  return t;
+}
+
+PathStats stats_of(const Sampled& s, const ReachCost& cost, unsigned threads) {
+  const std::vector<CostTerms> terms = terms_of(s.q, cost, threads);
   PathStats st;
   st.min_obstacle_clearance = st.min_object_clearance = st.min_hypotheses_clearance =
       std::numeric_limits<double>::infinity();
@@ -319,7 +337,7 @@ PathStats stats_of(const Sampled& s, const ReachCost& cost) {
       st.length += l;
       integral += 0.5 * (s.c[k] + s.c[k + 1]) * l;
     }
-    const CostTerms t = cost.terms(s.q[k]);
+    const CostTerms& t = terms[k];
     st.min_obstacle_clearance = std::min(st.min_obstacle_clearance, t.obstacle_distance);
     st.min_object_clearance = std::min(st.min_object_clearance, t.first_hypothesis_distance);
     st.min_hypotheses_clearance =
@@ -389,6 +407,89 @@ std::vector<Goal> pregrasp_goals(const GraspTarget& g, const Context& ctx, std::
           std::to_string(blocked) + " with a colliding approach, " + std::to_string(crooked) +
           " whose approach strays from the line";
   return goals;
+}
+
+// One tree search from `start` to the goals in `time_limit` seconds: the planner's path (empty
+// when none was found), with what the search did.
+struct Search {
+  std::vector<JointVector> path;
+  double seconds = 0.0;
+  TreeStats tree;
+  std::string planner, status;
+};
+
+Search search(const ob::SpaceInformationPtr& si, const JointVector& start,
+              const std::vector<Goal>& goals, const ReachPlannerOptions& o, double time_limit,
+              CostCache& cache) {
+  const auto space = si->getStateSpace();
+  const int n = int(si->getStateDimension());
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  {
+    ob::ScopedState<> s(space);
+    from_joints(start, s.get());
+    pdef->addStartState(s);
+  }
+  auto goal = std::make_shared<ob::GoalStates>(si);
+  for (const auto& g : goals) {
+    ob::ScopedState<> s(space);
+    from_joints(g.q, s.get());
+    goal->addState(s);
+  }
+  pdef->setGoal(goal);
+  pdef->setOptimizationObjective(std::make_shared<ReachObjective>(si, cache));
+
+  ob::PlannerPtr planner;
+  std::shared_ptr<detail::GrowthBiTrrt> growth;
+  if (o.planner == PlannerKind::kBiTrrt) {
+    growth = std::make_shared<detail::GrowthBiTrrt>(si);
+    growth->temp_change_factor = std::log(2.0) / o.bitrrt.nfail_max;
+    growth->init_temperature = o.bitrrt.init_temperature;
+    growth->frontier_threshold = o.bitrrt.frontier_threshold;
+    growth->frontier_node_ratio = o.bitrrt.frontier_node_ratio;
+    growth->cost_threshold = o.bitrrt.cost_threshold;
+    growth->range = o.range;
+    planner = growth;
+  } else if (o.planner == PlannerKind::kOmplBiTrrt) {
+    auto p = std::make_shared<og::BiTRRT>(si);
+    p->setTempChangeFactor(std::log(2.0) / o.bitrrt.nfail_max);
+    p->setInitTemperature(o.bitrrt.init_temperature);
+    p->setFrontierThreshold(o.bitrrt.frontier_threshold);
+    p->setFrontierNodeRatio(o.bitrrt.frontier_node_ratio);
+    p->setCostThreshold(o.bitrrt.cost_threshold);
+    if (o.range > 0.0) p->setRange(o.range);
+    planner = p;
+  } else {
+    auto p = std::make_shared<og::RRTConnect>(si);
+    if (o.range > 0.0) p->setRange(o.range);
+    planner = p;
+  }
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  Search out;
+  out.planner = planner->getName();
+  const auto tp = Clock::now();
+  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(time_limit));
+  out.seconds = seconds_since(tp);
+  out.status = status.asString();
+  if (growth) {
+    const auto& g = growth->stats();
+    out.tree = {true,
+                g.iterations,
+                g.start_nodes,
+                g.goal_nodes,
+                g.transition_tests,
+                g.transition_failures,
+                g.uphill_accepted,
+                g.final_temperature,
+                g.min_temperature,
+                g.max_temperature};
+  }
+  if (status == ob::PlannerStatus::EXACT_SOLUTION) {
+    const auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+      out.path.push_back(to_joints(path.getState(i), n));
+  }
+  return out;
 }
 
 void global_ompl_setup(std::uint32_t seed) {
@@ -466,98 +567,69 @@ ReachPath plan_reach(const ReachProblem& pb, const ReachPlannerOptions& o) {
     throw InputError(pb.start_source, "start_joints: in collision (clearance " +
                                           std::to_string(start_clearance) + " m)");
 
-  // Goals: the first grasp with a valid pre-grasp.
-  ReachPath out;
-  std::vector<Goal> goals;
-  for (std::size_t i = 0; i < pb.grasps.size() && goals.empty(); ++i) {
-    std::string why;
-    goals = pregrasp_goals(pb.grasps[i], ctx, why);
-    if (goals.empty())
-      out.skipped.push_back("grasps[" + std::to_string(i) + "]: " + why);
-    else
-      out.grasp_index = int(i);
-  }
-  if (goals.empty()) {
-    std::string msg = "no grasp has a valid pre-grasp configuration:";
-    for (const auto& s : out.skipped) msg += " " + s + ";";
-    throw NoSolution(msg);
-  }
-  out.goal_states = int(goals.size());
-
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker([&ctx, n](const ob::State* s) { return ctx.valid(to_joints(s, n)); });
   si->setMotionValidator(std::make_shared<StepMotionValidator>(si, ctx));
   si->setup();
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  {
-    ob::ScopedState<> s(space);
-    from_joints(start, s.get());
-    pdef->addStartState(s);
-  }
-  auto goal = std::make_shared<ob::GoalStates>(si);
-  for (const auto& g : goals) {
-    ob::ScopedState<> s(space);
-    from_joints(g.q, s.get());
-    goal->addState(s);
-  }
-  pdef->setGoal(goal);
-  pdef->setOptimizationObjective(std::make_shared<ReachObjective>(si, cache));
 
-  ob::PlannerPtr planner;
-  std::shared_ptr<detail::GrowthBiTrrt> growth;
-  if (o.planner == PlannerKind::kBiTrrt) {
-    growth = std::make_shared<detail::GrowthBiTrrt>(si);
-    growth->temp_change_factor = std::log(2.0) / o.bitrrt.nfail_max;
-    growth->init_temperature = o.bitrrt.init_temperature;
-    growth->frontier_threshold = o.bitrrt.frontier_threshold;
-    growth->frontier_node_ratio = o.bitrrt.frontier_node_ratio;
-    growth->cost_threshold = o.bitrrt.cost_threshold;
-    growth->range = o.range;
-    planner = growth;
-  } else if (o.planner == PlannerKind::kOmplBiTrrt) {
-    auto p = std::make_shared<og::BiTRRT>(si);
-    p->setTempChangeFactor(std::log(2.0) / o.bitrrt.nfail_max);
-    p->setInitTemperature(o.bitrrt.init_temperature);
-    p->setFrontierThreshold(o.bitrrt.frontier_threshold);
-    p->setFrontierNodeRatio(o.bitrrt.frontier_node_ratio);
-    p->setCostThreshold(o.bitrrt.cost_threshold);
-    if (o.range > 0.0) p->setRange(o.range);
-    planner = p;
-  } else {
-    auto p = std::make_shared<og::RRTConnect>(si);
-    if (o.range > 0.0) p->setRange(o.range);
-    planner = p;
+  // Grasps best first: goals for a batch of `threads` grasps at a time (IK in parallel), then a
+  // search of each grasp with goals in its time share until one is reached.
+  ReachPath out;
+  const unsigned threads = resolve_threads(o.threads);
+  std::vector<Goal> goals;
+  std::vector<JointVector> raw;
+  double remaining = o.time_limit;
+  int searched = 0;
+  std::string failures;
+  for (std::size_t b = 0; b < pb.grasps.size() && raw.empty() && searched < o.max_grasps;
+       b += threads) {
+    const std::size_t nb = std::min<std::size_t>(threads, pb.grasps.size() - b);
+    std::vector<std::vector<Goal>> batch(nb);
+    std::vector<std::string> why(nb);
+    parallel_for(nb, threads,
+                 [&](std::size_t k) { batch[k] = pregrasp_goals(pb.grasps[b + k], ctx, why[k]); });
+    for (std::size_t k = 0; k < nb && raw.empty() && searched < o.max_grasps; ++k) {
+      GraspAttempt at;
+      at.index = int(b + k);
+      at.goal_states = int(batch[k].size());
+      if (batch[k].empty()) {
+        at.outcome = why[k];
+      } else {
+        at.time_share = remaining / double(o.max_grasps - searched);
+        ++searched;
+        const Search r = search(si, start, batch[k], o, at.time_share, cache);
+        at.planning_seconds = r.seconds;
+        out.planning_seconds += r.seconds;
+        remaining = std::max(0.0, remaining - r.seconds);
+        out.tree = r.tree;
+        if (r.path.empty()) {
+          at.outcome = "no path within its time share of " + std::to_string(at.time_share) +
+                       " s (" + r.planner + ": " + r.status + ")";
+        } else {
+          at.reached = true;
+          at.outcome = "reached";
+          raw = r.path;
+          goals = std::move(batch[k]);
+          out.grasp_index = at.index;
+          out.goal_states = at.goal_states;
+        }
+      }
+      if (!at.reached) {
+        out.skipped.push_back("grasps[" + std::to_string(at.index) + "]: " + at.outcome);
+        failures += " " + out.skipped.back() + ";";
+      }
+      out.attempts.push_back(std::move(at));
+    }
   }
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  const auto tp = Clock::now();
-  const ob::PlannerStatus status =
-      planner->solve(ob::timedPlannerTerminationCondition(o.time_limit));
-  out.planning_seconds = seconds_since(tp);
-  if (growth) {
-    const auto& g = growth->stats();
-    out.tree = {true,
-                g.iterations,
-                g.start_nodes,
-                g.goal_nodes,
-                g.transition_tests,
-                g.transition_failures,
-                g.uphill_accepted,
-                g.final_temperature,
-                g.min_temperature,
-                g.max_temperature};
-  }
-  if (status != ob::PlannerStatus::EXACT_SOLUTION)
-    throw NoSolution("no path to grasps[" + std::to_string(out.grasp_index) + "] within " +
-                     std::to_string(o.time_limit) + " s (" + planner->getName() + ": " +
-                     status.asString() + ")");
+  if (raw.empty())
+    throw NoSolution(std::string(searched == 0 ? "no grasp has a valid pre-grasp configuration"
+                                               : "no grasp reached") +
+                     " (" + std::to_string(out.attempts.size()) + " of " +
+                     std::to_string(pb.grasps.size()) + " tried, " + std::to_string(searched) +
+                     " searched within " + std::to_string(o.time_limit) + " s):" + failures);
 
   // The planned part, its post-processing, then the approach of the goal it reached.
   const auto tpp = Clock::now();
-  const auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
-  std::vector<JointVector> raw;
-  for (std::size_t i = 0; i < path.getStateCount(); ++i)
-    raw.push_back(to_joints(path.getState(i), n));
   out.raw_states = int(raw.size());
   std::size_t reached = 0;
   double best = std::numeric_limits<double>::infinity();
@@ -567,20 +639,20 @@ ReachPath plan_reach(const ReachProblem& pb, const ReachPlannerOptions& o) {
   }
   raw.back() = goals[reached].q;
   Sampled s = densify(raw, o.cost_step, cache);
-  out.raw_stats = stats_of(s, cost);
+  out.raw_stats = stats_of(s, cost, threads);
   Rng rng(o.seed);
   shortcut(s, ctx, o.shortcut_attempts, rng, out.shortcuts_tried, out.shortcuts_accepted);
-  out.stats = stats_of(s, cost);
+  out.stats = stats_of(s, cost, threads);
 
-  const auto add = [&](const JointVector& q, bool approach) {
-    const CostTerms t = cost.terms(q);
-    out.waypoints.push_back({q, t.cost, t.obstacle_distance, t.first_hypothesis_distance,
-                             t.nearest_hypothesis_distance, approach});
-  };
-  for (const auto& q : s.q) add(q, false);
-  out.pregrasp_waypoint = int(out.waypoints.size()) - 1;
   const auto& approach = goals[reached].approach;
-  for (std::size_t k = 1; k < approach.size(); ++k) add(approach[k], true);
+  std::vector<JointVector> qs = s.q;
+  qs.insert(qs.end(), approach.begin() + 1, approach.end());
+  const std::vector<CostTerms> terms = terms_of(qs, cost, threads);
+  for (std::size_t k = 0; k < qs.size(); ++k)
+    out.waypoints.push_back({qs[k], terms[k].cost, terms[k].obstacle_distance,
+                             terms[k].first_hypothesis_distance,
+                             terms[k].nearest_hypothesis_distance, k >= s.q.size()});
+  out.pregrasp_waypoint = int(s.q.size()) - 1;
   out.approach_length = length_of(approach, 0, approach.size() - 1);
   out.postprocess_seconds = seconds_since(tpp);
   out.cost_calls = cache.calls();

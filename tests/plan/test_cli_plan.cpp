@@ -1,8 +1,9 @@
 // `ugrasp plan` through the built binary on the bundled scene, with a grasps.json made here by
 // synth -> estimate -> grasp: the path's ends, every waypoint and every segment re-checked at 10x
-// the planner's resolution, determinism for a seed, BiTRRT against the RRTConnect baseline over
-// seeds, OMPL's BiTRRT stuck at the high-cost goal, bad input (exit 2, no output file) and no path
-// in the time limit (exit 3).
+// the planner's resolution, the same path for a seed at any thread count, OMPL's BiTRRT stuck at
+// the high-cost goal, bad input (exit 2, no output file), a goal inside the table and no path in
+// the time limit (exit 3). The BiTRRT-vs-RRTConnect comparison over 20 seeds is in
+// test_reach_planner.cpp (in process, cheaper).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -20,6 +21,7 @@
 #include "ugrasp/estimate/particles_file.hpp"
 #include "ugrasp/estimate/representatives.hpp"
 #include "ugrasp/plan/reach_cost.hpp"
+#include "ugrasp/robot/ik.hpp"
 
 namespace ugrasp::plan {
 namespace {
@@ -152,65 +154,30 @@ TEST(CliPlan, PathStartsAtTheStartEndsAtTheGraspAndIsValidAtTenTimesTheResolutio
   EXPECT_GT(j["timing"]["cost_calls"].get<double>(), 0.0);
 }
 
-TEST(CliPlan, SameSeedSamePath) {
-  const CliRun a = plan_cli("--seed 7"), b = plan_cli("--seed 7");
+// Same inputs and seed, same path.json for any thread count (--threads spreads only the goals'
+// IK and the waypoints' distances); another seed gives another path, so the comparison can fail.
+TEST(CliPlan, SameSeedSamePathForAnyThreadCount) {
+  const CliRun a = plan_cli("--seed 7 --threads 1"), b = plan_cli("--seed 7 --threads 2"),
+               c = plan_cli("--seed 8 --threads 2");
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
-  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  ASSERT_EQ(c.code, 0) << c.err;
+  auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out),
+       jc = nlohmann::json::parse(c.out);
   EXPECT_EQ(ja["waypoints"], jb["waypoints"]);
-  EXPECT_EQ(ja["path"], jb["path"]);
-}
-
-// BiTRRT on Eq. (10) against the cost-blind RRTConnect, same goals and post-processing, over
-// the same seeds: the planners' own paths (before shortcutting) and the final ones. Measured
-// (seeds 1-8 on this scene): mean cost 27.6 vs 35.4 m^-1 (planner paths), 27.9 vs 32.2 (final);
-// mechanical work above the unavoidable climb to the pre-grasp 98.6 vs 104.7 (a thin margin;
-// deterministic for these seeds).
-TEST(CliPlan, BiTrrtPathsCostLessThanRrtConnectOnAverage) {
-  const int seeds = 8;
-  double sums[2][5] = {};
-  int ok[2] = {};
-  std::vector<double> seconds[2], us_per_call[2], calls[2];
-  const char* names[2] = {"bitrrt", "rrtconnect"};
-  for (int p = 0; p < 2; ++p)
-    for (int s = 1; s <= seeds; ++s) {
-      const CliRun r =
-          plan_cli(std::string("--planner ") + names[p] + " --seed " + std::to_string(s));
-      ASSERT_EQ(r.code, 0) << names[p] << " seed " << s << ": " << r.err;
-      const auto j = nlohmann::json::parse(r.out);
-      sums[p][0] += j["planner_path"]["max_cost"].get<double>();
-      sums[p][1] += j["planner_path"]["mean_cost"].get<double>();
-      sums[p][2] += j["path"]["max_cost"].get<double>();
-      sums[p][3] += j["path"]["mean_cost"].get<double>();
-      // Work above the climb from the start to the pre-grasp, which every path makes.
-      const auto& w = j["waypoints"];
-      const std::size_t pre = j["pregrasp_waypoint"];
-      sums[p][4] += j["planner_path"]["work"].get<double>() -
-                    std::max(0.0, w[pre]["cost"].get<double>() - w[0]["cost"].get<double>());
-      seconds[p].push_back(j["timing"]["planning_seconds"].get<double>());
-      us_per_call[p].push_back(j["timing"]["microseconds_per_cost_call"].get<double>());
-      calls[p].push_back(j["timing"]["cost_calls"].get<double>());
-      ++ok[p];
-    }
-  for (int p = 0; p < 2; ++p)
-    std::printf(
-        "%-10s over %d seeds: planner path max %.1f mean %.1f; final path max %.1f mean %.1f\n",
-        names[p], ok[p], sums[p][0] / seeds, sums[p][1] / seeds, sums[p][2] / seeds,
-        sums[p][3] / seeds);
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
-  };
-  for (int p = 0; p < 2; ++p)
-    std::printf(
-        "%-10s planning time median %.3f s (max %.3f), cost calls median %.0f, %.0f us/call\n",
-        names[p], median(seconds[p]), *std::max_element(seconds[p].begin(), seconds[p].end()),
-        median(calls[p]), median(us_per_call[p]));
-  std::printf("excess work of the planner paths: bitrrt %.1f, rrtconnect %.1f\n",
-              sums[0][4] / seeds, sums[1][4] / seeds);
-  EXPECT_LT(sums[0][1], sums[1][1]);  // the planner's mean cost
-  EXPECT_LT(sums[0][3], sums[1][3]);  // after the cost-aware shortcutting
-  EXPECT_LT(sums[0][4], sums[1][4]);  // excess mechanical work of the planner's path
+  for (auto* j : {&ja, &jb, &jc}) {
+    j->erase("timing");
+    for (auto& t : (*j)["grasps_tried"]) t.erase("planning_seconds");
+  }
+  EXPECT_EQ(ja, jb);  // everything but the clock
+  EXPECT_NE(ja["waypoints"], jc["waypoints"]);
+  // Which grasp was reached, and the grasps tried before it.
+  ASSERT_TRUE(ja["grasps_tried"].is_array());
+  ASSERT_FALSE(ja["grasps_tried"].empty());
+  EXPECT_EQ(ja["grasps_tried"].back()["index"], ja["grasp_index"]);
+  EXPECT_EQ(ja["grasps_tried"].back()["outcome"], "reached");
+  EXPECT_NEAR(ja["grasps_tried"].front()["time_share"].get<double>(), 5.0 / 4, 1e-12);
+  EXPECT_EQ(ja["skipped_grasps"].size() + 1, ja["grasps_tried"].size());
 }
 
 // OMPL 1.5.2's BiTRRT tests its goal tree's edges along the final path, so that tree cannot
@@ -285,6 +252,53 @@ TEST(CliPlan, BadInputExitsTwoWithoutOutput) {
   // Options.
   expect_rejected(plan_cli("--planner prm -o " + out), 2, "--planner", out);
   expect_rejected(plan_cli("--time-limit 0 -o " + out), 2, "time_limit", out);
+}
+
+// A grasp whose hand is inside the table (the best grasp moved 6 cm down, its arm joints by IK)
+// is reported with the reason and never planned through: exit 3, no output.
+TEST(CliPlan, GoalInsideTheTableIsReportedNotPlannedThrough) {
+  const std::string out = path("table_path.json");
+  fs::remove(out);
+  auto g = nlohmann::json::parse(read(inputs().grasps));
+  auto& best = g["grasps"][0];
+  const Vec3 p(best["hand_pose"]["position"][0].get<double>(),
+               best["hand_pose"]["position"][1].get<double>(),
+               best["hand_pose"]["position"][2].get<double>() - 0.06);
+  const auto& o = best["hand_pose"]["orientation"];
+  const Pose target(
+      Quat(o[0].get<double>(), o[1].get<double>(), o[2].get<double>(), o[3].get<double>()), p);
+  robot::IkOptions ik;
+  ik.initial = joints(best["arm_joints"]);
+  const robot::IkResult sol = robot::solve_ik(model().chain, target, ik);
+  ASSERT_TRUE(sol.solved());
+  // The palm is inside the table (top at z = -0.15, bottom at -0.18).
+  ASSERT_LT(model().cost->collision_clearance(sol.solutions[0].joints), 0.0);
+  best["hand_pose"]["position"] = {p.x(), p.y(), p.z()};
+  best["arm_joints"] =
+      std::vector<double>(sol.solutions[0].joints.data(), sol.solutions[0].joints.data() + 10);
+  g["grasps"] = nlohmann::json::array({best});
+  write(path("table_grasps.json"), g.dump());
+  const CliRun r = plan_cli("-o " + out, kScene, path("table_grasps.json"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("grasps[0]"));
+  EXPECT_THAT(r.err, HasSubstr("in collision"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// A scene whose arm the robot file lacks: exit 2 naming the scene's arm field, no output.
+TEST(CliPlan, SceneArmTheRobotLacksExitsTwo) {
+  const std::string out = path("arm_path.json");
+  fs::remove(out);
+  std::string text = read(scene_with("[0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0]", "[]"));
+  const std::string from = "arm: right", to = "arm: middle";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), to);
+  write(path("middle_arm.yaml"), text);
+  const CliRun r = plan_cli("-o " + out, path("middle_arm.yaml"));
+  expect_rejected(r, 2, "arm", out);
+  EXPECT_THAT(r.err, HasSubstr("middle_arm.yaml"));
+  EXPECT_THAT(r.err, HasSubstr("'middle_arm' in "));
+  EXPECT_THAT(r.err, HasSubstr("icub.yaml"));
 }
 
 TEST(CliPlan, NoPathWithinTheTimeLimitExitsThree) {

@@ -38,13 +38,19 @@
 //                        PathSimplifier judges a shortcut by its end points only, so it would cut
 //                        through the cost map)
 //
-// The grasps are tried in order (best first); the first one with a valid goal is planned for, and
-// the path is start → pre-grasp (planned) → grasp (the approach). RRTConnect (Kuffner & LaValle,
-// ICRA 2000) is the cost-blind baseline, with the same goals and post-processing.
+// Fallback: the grasps are tried in order (best first). A grasp without a valid goal is skipped
+// at no search time; one with goals gets a share of the time limit, the time left divided by the
+// number of grasps still allowed (max_grasps minus those searched so far), so the best grasp gets
+// time_limit / max_grasps and time a search leaves unused passes on to the next. The first grasp
+// with a path is reached; the path is start → pre-grasp (planned) → grasp (the approach).
+// RRTConnect (Kuffner & LaValle, ICRA 2000) is the cost-blind baseline, with the same goals and
+// post-processing.
 //
 // Determinism: the samplers are seeded from `seed` (each sampler OMPL allocates gets seed + k),
-// so the same inputs and seed give the same path, within the time limit; the run is single
-// threaded. OMPL's global RNG seed (ompl::RNG::setSeed) is set to the first call's seed once per
+// so the same inputs and seed give the same path, within the time shares; the tree search is
+// single threaded, and `threads` only spreads order-independent work (the goals' IK for a batch
+// of grasps, the waypoints' distances), so the result does not depend on it. OMPL's global RNG
+// seed (ompl::RNG::setSeed) is set to the first call's seed once per
 // process; it only drives the nearest-neighbour structure's internal choices, not which neighbour
 // is returned. OMPL's console output is limited to warnings and errors (on stderr) by the first
 // call. Thread-safety: plan_reach may run concurrently on different inputs once the first call
@@ -95,8 +101,19 @@ struct BiTrrtParams {
 struct ReachPlannerOptions {
   PlannerKind planner = PlannerKind::kBiTrrt;
   BiTrrtParams bitrrt;
-  /// Planning time limit (s), for the tree search only. Range (0, 3600]; default 5 s.
+  /// Planning time limit (s) over all the grasps searched, for the tree searches only (not the
+  /// goals' IK nor the post-processing). Range (0, 3600]; default 5 s.
   double time_limit = 5.0;
+  /// Grasps searched at most (those with a valid goal; grasps without one are skipped and do not
+  /// count). Each gets the time left divided by the searches still allowed, so the best grasp
+  /// gets time_limit / max_grasps. Range [1, 1000]; default 4: 1.25 s for the best grasp at the
+  /// default time limit, 35-100 x the median BiTRRT planning time measured on the bundled scenes
+  /// (docs/plan.md).
+  int max_grasps = 4;
+  /// Threads for the goals' IK (a batch of this many grasps at a time) and the waypoints'
+  /// distances; 0 = all cores. The tree search is single threaded. The result does not depend
+  /// on it. Range [0, 1024]; default 0.
+  unsigned threads = 0;
   /// Seed of the samplers and the shortcutting. Any value; default 1.
   std::uint32_t seed = 1;
   /// Largest tree-extension step (joint-space L2, rad); 0 = OMPL's automatic 0.2 × 0.175 × the
@@ -191,13 +208,26 @@ struct TreeStats {
   double final_temperature = 0.0, min_temperature = 0.0, max_temperature = 0.0;
 };
 
+/// One grasp considered, in the order they were tried.
+struct GraspAttempt {
+  int index = 0;                  ///< into ReachProblem::grasps
+  int goal_states = 0;            ///< valid pre-grasp configurations (0: not searched)
+  double time_share = 0.0;        ///< search time allowed (s); 0 when not searched
+  double planning_seconds = 0.0;  ///< search time used (s)
+  bool reached = false;
+  std::string outcome;  ///< "reached", or why not
+};
+
 struct ReachPath {
   /// Start, planned part, pre-grasp, approach, grasp arm joints (last), at most cost_step apart.
   std::vector<Waypoint> waypoints;
   int pregrasp_waypoint = 0;  ///< index of the pre-grasp in waypoints
-  int grasp_index = 0;        ///< into ReachProblem::grasps
+  int grasp_index = 0;        ///< into ReachProblem::grasps: the grasp reached
   int goal_states = 0;        ///< valid pre-grasp configurations given to the planner
-  /// Why each earlier grasp was skipped (no valid pre-grasp or approach).
+  /// Every grasp tried, the reached one last.
+  std::vector<GraspAttempt> attempts;
+  /// "grasps[i]: why" for each grasp tried before the reached one (no valid pre-grasp or
+  /// approach, or no path within its time share).
   std::vector<std::string> skipped;
   PathStats stats;
   double approach_length = 0.0;  ///< rad
@@ -208,7 +238,7 @@ struct ReachPath {
   TreeStats tree;
   std::uint64_t cost_calls = 0;      ///< c(q) evaluations (after the cache)
   double cost_seconds = 0.0;         ///< time spent in them
-  double planning_seconds = 0.0;     ///< OMPL's solve
+  double planning_seconds = 0.0;     ///< the tree searches, over all grasps tried
   double postprocess_seconds = 0.0;  ///< shortcutting and resampling
   double total_seconds = 0.0;
   int representatives = 0;  ///< hypotheses in the cost
@@ -218,8 +248,8 @@ struct ReachPath {
 /// Plans the reach. Throws InputError(start_source, "start_joints: ...") for start joints of the
 /// wrong count, outside the limits or constraints, or in collision; InputError(grasps_source,
 /// "grasps...") for no grasps or arm joints of the wrong count; InputError for a robot without
-/// the chain or hand and for options out of range; NoSolution when no grasp has a valid goal or
-/// no path is found within the time limit.
+/// the chain or hand and for options out of range; NoSolution, naming every grasp tried and why
+/// it failed, when none of them is reached (no valid goal, or no path within its time share).
 ReachPath plan_reach(const ReachProblem& problem, const ReachPlannerOptions& options = {});
 
 }  // namespace ugrasp::plan
