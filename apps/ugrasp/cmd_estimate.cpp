@@ -3,13 +3,17 @@
 //
 //   ugrasp estimate --shape SPEC --cloud FILE --viewpoint X,Y,Z [--sigma S] [--iterations N]
 //                   [--per-neighborhood M] [--keep-fraction F] [--max-particles P]
-//                   [--max-final-particles P] [--hold-zoom-ess F] [--seed K] [--threads T]
+//                   [--max-final-particles P] [--hold-zoom-ess F] [--min-ess E]
+//                   [--max-points P] [--scene scene.yaml] [--seed K] [--threads T]
 //                   [-o particles.json] [--ply FILE]
 //
 // Writes particles.json (ugrasp.particles/1) to -o FILE or stdout, and with --ply the particles
 // as small coordinate frames coloured by weight. A progress bar goes to stderr when stderr is a
 // terminal. Everything is checked before the estimate runs; bad input exits 2 naming the option
-// or the file and field, and no output file is written.
+// or the file and field, and no output file is written. With --scene the scene file's table and
+// obstacles are a prior (include/ugrasp/estimate/cloud_prior.hpp). When the best particle does
+// not fit the noise model or the object (goodness_of_fit.hpp), a warning goes to stderr and
+// the file says so (`fit`, never ready_to_grasp); the exit code stays 0.
 #include <unistd.h>
 
 #include <cmath>
@@ -27,6 +31,7 @@
 #include "ugrasp/io/output_file.hpp"
 #include "ugrasp/io/parse.hpp"
 #include "ugrasp/io/point_cloud.hpp"
+#include "ugrasp/io/scene_file.hpp"
 #include "ugrasp/io/shape_spec.hpp"
 
 namespace ugrasp::cli {
@@ -36,7 +41,7 @@ struct EstimateArgs {
   std::string shape, cloud, viewpoint;
   std::string sigma = "0.005", iterations = "35", per_neighborhood = "15", keep_fraction = "0.8";
   std::string seed = "1", threads = "0", max_particles, max_final_particles, ray_stretch = "1";
-  std::string output, ply, hold_zoom;
+  std::string output, ply, hold_zoom, min_ess, max_points, scene;
   bool no_fold = false;
 };
 
@@ -85,11 +90,29 @@ int run_estimate(const EstimateArgs& a) {
     if (!(opt.series.hold_zoom_ess_fraction >= 0.0 && opt.series.hold_zoom_ess_fraction <= 1.0))
       throw InputError("--hold-zoom-ess", "must be in [0, 1] (got " + a.hold_zoom + ")");
   }
+  if (!a.min_ess.empty()) {
+    opt.series.min_effective_particles = io::parse_number(a.min_ess, "--min-ess");
+    if (!(opt.series.min_effective_particles >= 0.0) ||
+        !std::isfinite(opt.series.min_effective_particles))
+      throw InputError("--min-ess", "must be a number >= 0 (got " + a.min_ess + ")");
+  }
+  if (!a.max_points.empty()) {
+    opt.thinning.max_points = io::parse_count(a.max_points, 0, 100000000, "--max-points");
+    if (opt.thinning.max_points != 0 && opt.thinning.max_points < estimate::kMinimumPoints)
+      throw InputError("--max-points",
+                       "must be 0 (never thin) or at least 3 (got " + a.max_points + ")");
+  }
   opt.series.fold_continuous_symmetry = !a.no_fold;
   if (!a.output.empty() && a.output == a.ply)
     throw InputError("--ply", "must differ from the -o file");
 
   // 2. Inputs.
+  if (!a.scene.empty()) {
+    const io::Scene scene = io::load_scene_file(a.scene);
+    opt.scene.boxes.push_back({scene.table.name, scene.table.pose, scene.table.size});
+    for (const io::SceneBox& b : scene.obstacles)
+      opt.scene.boxes.push_back({b.name, b.pose, b.size});
+  }
   const AnyShape shape = io::load_shape(a.shape, "--shape");
   const PointCloud cloud = io::read_point_cloud(a.cloud);
   Vec3 viewpoint;
@@ -133,6 +156,11 @@ int run_estimate(const EstimateArgs& a) {
   const std::string json_text = estimate::particles_json(est, ctx);
   if (!a.ply.empty()) io::write_file_atomically(a.ply, ply_bytes);
   io::write_output(a.output, json_text);
+  if (!est.fit.consistent)
+    std::fprintf(stderr,
+                 "ugrasp estimate: warning: the cloud does not fit the model (%s); the "
+                 "estimate is not ready to grasp\n",
+                 est.fit.reason.c_str());
   return 0;
 }
 
@@ -162,6 +190,13 @@ CommandRegistration reg(
       app.add_option("--hold-zoom-ess", args->hold_zoom,
                      "Hold the zoom after a capped iteration whose ESS is at least this "
                      "fraction of its particles, [0, 1]; 1 = the paper's schedule (1)");
+      app.add_option("--min-ess", args->min_ess,
+                     "Adaptive tempering: keep at least this effective sample size (or half "
+                     "the particles) per iteration; 0 = the paper's schedule (60)");
+      app.add_option("--max-points", args->max_points,
+                     "Thin denser clouds to this many points (random subset); 0 = never (400)");
+      app.add_option("--scene", args->scene,
+                     "Scene file (ugrasp.scene/1): its table and obstacles are a prior");
       app.add_flag("--no-fold", args->no_fold,
                    "Sample rotations about a continuous symmetry axis too (slower)");
       app.add_option("--seed", args->seed, "Random seed (1)");

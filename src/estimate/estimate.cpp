@@ -20,6 +20,44 @@ std::string number(double x) {
 
 }  // namespace
 
+double largest_noise_std(const SensorNoise& n) {
+  if (n.covariance)
+    return std::sqrt(Eigen::SelfAdjointEigenSolver<Mat3>(*n.covariance).eigenvalues().maxCoeff());
+  return n.sigma * n.ray_stretch;
+}
+
+namespace detail {
+std::vector<Vec3> prepare_cloud(const std::vector<Vec3>& points, const EstimateOptions& options,
+                                PoseEstimate& out) {
+  out.input_points = points.size();
+  std::vector<Vec3> off;
+  const ScenePrior& scene = options.scene;
+  if (!scene.boxes.empty()) {
+    const double margin = scene.surface_sigmas * largest_noise_std(options.likelihood.noise);
+    for (std::size_t i : points_off_boxes(points, scene.boxes, margin)) off.push_back(points[i]);
+    out.scene_points_removed = points.size() - off.size();
+    if (off.size() < kMinimumPoints)
+      throw InputError(
+          "scene", std::to_string(off.size()) + " of " + std::to_string(points.size()) +
+                       " points lie off the table and obstacles (farther than " + number(margin) +
+                       " m); the pose estimate needs at least " + std::to_string(kMinimumPoints));
+  } else {
+    off = points;
+  }
+  ThinnedCloud thin = thin_cloud(off, options.thinning.max_points);
+  out.thinned = thin.thinned;
+  return std::move(thin.points);
+}
+
+void apply_fit_verdict(PoseEstimate& out) {
+  if (out.fit.consistent) return;
+  Readiness& r = out.analysis.readiness;
+  r.ready = false;
+  r.reason =
+      "not ready: the cloud does not fit the model: " + out.fit.reason + " (" + r.reason + ")";
+}
+}  // namespace detail
+
 double monotonic_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -68,8 +106,28 @@ void validate_estimate_input(const std::vector<Vec3>& points, const Vec3& viewpo
   if (p.max_particles < 1) throw InputError("max-particles", "must be a positive count");
   if (p.max_final_particles < 1)
     throw InputError("max-final-particles", "must be a positive count");
+  const std::size_t mp = options.thinning.max_points;
+  if (mp != 0 && mp < kMinimumPoints)
+    throw InputError("max-points", "must be 0 (never thin) or at least " +
+                                       std::to_string(kMinimumPoints) + " (got " +
+                                       std::to_string(mp) + ")");
+  const ScenePrior& sc = options.scene;
+  for (std::size_t i = 0; i < sc.boxes.size(); ++i) {
+    const PriorBox& b = sc.boxes[i];
+    const std::string name = "scene box " + (b.name.empty() ? std::to_string(i) : b.name);
+    if (!b.pose.translation.allFinite() || !b.pose.rotation.coeffs().allFinite() ||
+        !b.size.allFinite() || !(b.size.minCoeff() > 0.0))
+      throw InputError(name, "needs a finite pose and positive sizes");
+  }
+  if (!(sc.surface_sigmas >= 0.0 && sc.surface_sigmas <= 100.0))
+    throw InputError("options", "scene.surface_sigmas must be in [0, 100]");
+  if (!(sc.penetration_tolerance >= 0.0 && sc.penetration_tolerance <= 1.0))
+    throw InputError("options", "scene.penetration_tolerance must be in [0, 1] m");
+  if (sc.surface_samples < 1 || sc.surface_samples > 100000)
+    throw InputError("options", "scene.surface_samples must be in [1, 100000]");
   // Everything else has no command-line option: report the library's own message.
   try {
+    validate(options.fit);
     validate(p);
     validate(options.analysis);
   } catch (const std::invalid_argument& e) {

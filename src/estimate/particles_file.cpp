@@ -157,9 +157,29 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                      {"symmetry_axis_tolerance", ap.symmetry_axis_tolerance},
                      {"max_position_std", ap.readiness.max_position_std},
                      {"max_second_orientation_std", ap.readiness.max_second_orientation_std}};
+  par["min_effective_particles"] = sp.min_effective_particles;
+  par["max_points"] = o.thinning.max_points;
+  json boxes = json::array();
+  for (const PriorBox& b : o.scene.boxes)
+    boxes.push_back({{"name", b.name},
+                     {"position", vec(b.pose.translation)},
+                     {"orientation", quat(b.pose.rotation)},
+                     {"size", vec(b.size)}});
+  par["scene"] = {{"boxes", std::move(boxes)},
+                  {"surface_sigmas", o.scene.surface_sigmas},
+                  {"penetration_tolerance", o.scene.penetration_tolerance},
+                  {"surface_samples", o.scene.surface_samples}};
+  par["fit"] = {{"enabled", o.fit.enabled},
+                {"level", o.fit.level},
+                {"dof_per_point", o.fit.dof_per_point},
+                {"extent_sigmas", o.fit.extent_sigmas}};
   j["parameters"] = par;
   j["units"] = {{"length", "m"}, {"angle", "rad"}, {"orientation", "quaternion [w, x, y, z]"}};
-  j["input"] = {{"points", est.points}, {"kept_points", est.kept_points}};
+  j["input"] = {{"points", est.points},
+                {"kept_points", est.kept_points},
+                {"input_points", est.input_points},
+                {"scene_points_removed", est.scene_points_removed},
+                {"thinned", est.thinned}};
 
   // The particles are written below straight from sr.particles (one line each): building 18 000
   // json objects and dumping them took ~0.1 s of a 0.6 s horse run of `ugrasp estimate`.
@@ -204,6 +224,10 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                     {"position_std", rd.position_std},
                     {"first_orientation_std", rd.first_orientation_std},
                     {"second_orientation_std", rd.second_orientation_std}};
+  const FitVerdict& fv = est.fit;
+  j["fit"] = {{"consistent", fv.consistent}, {"statistic", fv.statistic},   {"dof", fv.dof},
+              {"threshold", fv.threshold},   {"level", fv.level},           {"p_value", fv.p_value},
+              {"extent", fv.extent},         {"max_extent", fv.max_extent}, {"reason", fv.reason}};
 
   json trace = json::array();
   for (const IterationTrace& t : sr.trace) {
@@ -211,6 +235,8 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                      {"cover_radius", radius(t.cover_radius)},
                      {"radius", radius(t.radius)},
                      {"temperature", t.temperature},
+                     {"scheduled_temperature", t.scheduled_temperature},
+                     {"tempered", t.tempered},
                      {"centres", t.centres},
                      {"particles", t.particles},
                      {"survivors", t.survivors},
@@ -230,6 +256,8 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   j["support_balls"] = sr.support_centres.size();
   j["cap_hit"] = sr.cap_hit;
   j["zoom_holds"] = sr.zoom_holds;
+  j["final_temperature"] = sr.final_temperature;
+  j["tempered_iterations"] = sr.tempered_iterations;
   // One line per particle and per iteration, the rest indented: readable, and a few MB at most.
   std::string out = "{\n";
   bool first = true;

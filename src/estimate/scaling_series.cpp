@@ -288,6 +288,10 @@ double annealed_weights(const std::vector<double>& potentials, double temperatur
     weights[i] = -0.5 * potentials[i] / temperature;
     max_log = std::max(max_log, weights[i]);
   }
+  if (!std::isfinite(max_log)) {  // no pose has any weight: nothing tells them apart
+    std::fill(weights.begin(), weights.end(), n > 0 ? 1.0 / static_cast<double>(n) : 0.0);
+    return static_cast<double>(n);
+  }
   double sum = 0.0;
   for (double& w : weights) {
     w = std::exp(w - max_log);
@@ -299,6 +303,33 @@ double annealed_weights(const std::vector<double>& potentials, double temperatur
     sum_sq += w * w;
   }
   return 1.0 / sum_sq;
+}
+
+// The least τ ≥ `floor` whose weights have ESS ≥ `target` (adaptive tempering): the ESS at
+// `floor` first; if short, bisection on log τ between `floor` and a τ at which every finite
+// log-weight lies within 1e-9 of the largest (ESS = the finite count there). 60 halvings of a
+// log-interval of at most ~60 leave τ within a factor 1 + 1e-16 of the boundary; the upper end
+// is returned, so the ESS target always holds. Serial and deterministic. +∞ potentials (no
+// weight) are left out of the range and get weight 0 at any τ.
+double adapt_temperature(const std::vector<double>& potentials, double floor, double target,
+                         std::vector<double>& weights) {
+  if (annealed_weights(potentials, floor, weights) >= target) return floor;
+  double lo_u = std::numeric_limits<double>::infinity(), hi_u = -lo_u;
+  for (double u : potentials)
+    if (std::isfinite(u)) lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+  if (!(hi_u > lo_u)) return floor;
+  double lo = std::log(floor), hi = std::log(std::max(floor, 0.5 * (hi_u - lo_u) / 1e-9));
+  if (annealed_weights(potentials, std::exp(hi), weights) < target) return std::exp(hi);
+  for (int k = 0; k < 60 && hi - lo > 1e-12; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    if (annealed_weights(potentials, std::exp(mid), weights) >= target)
+      hi = mid;
+    else
+      lo = mid;
+  }
+  const double tau = std::exp(hi);
+  annealed_weights(potentials, tau, weights);
+  return tau;
 }
 
 // Prune (reference §1.3): systematic (low-variance) resampling of n draws by weight, then the
@@ -367,6 +398,8 @@ void validate(const ScalingSeriesParams& p) {
     fail("capped_draws_per_survivor must be >= 1");
   if (!(p.hold_zoom_ess_fraction >= 0.0 && p.hold_zoom_ess_fraction <= 1.0))
     fail("hold_zoom_ess_fraction must be in [0, 1]");
+  if (!(p.min_effective_particles >= 0.0) || !std::isfinite(p.min_effective_particles))
+    fail("min_effective_particles must be >= 0");
   if (p.max_particles < 1) fail("max_particles must be >= 1");
   if (p.max_final_particles < 1) fail("max_final_particles must be >= 1");
   if (p.initial_centre && (!p.initial_centre->translation.allFinite() ||
@@ -405,7 +438,7 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     // τ_n = max(1, (δ̂_t,n/δ*_t)²); the final step is at τ = 1 on V_N.
     if (!final_step) scheduled = scaled(scheduled, params.zoom);
     const double ratio = scheduled.translation / params.final_translation_radius;
-    tr.temperature = final_step ? 1.0 : std::max(1.0, ratio * ratio);
+    tr.scheduled_temperature = final_step ? 1.0 : std::max(1.0, ratio * ratio);
 
     CoverRequest request;
     request.radius = radius;
@@ -427,6 +460,13 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
 
     evaluate(particles, potential, params.threads, potentials);
     result.potential_evaluations += particles.size();
+    tr.temperature = adapt_temperature(
+        potentials, tr.scheduled_temperature,
+        std::min(params.min_effective_particles, 0.5 * static_cast<double>(particles.size())),
+        weights);
+    tr.tempered = tr.temperature > tr.scheduled_temperature;
+    result.tempered_iterations += tr.tempered ? 1 : 0;
+    if (final_step) result.final_temperature = tr.temperature;
     tr.effective_sample_size = annealed_weights(potentials, tr.temperature, weights);
     // δ_n = zoom·δ_{n−1}, or δ_{n−1} when this capped cover's weights are still flat.
     tr.held = !final_step && tr.capped && params.hold_zoom_ess_fraction < 1.0 &&

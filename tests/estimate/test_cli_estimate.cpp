@@ -167,7 +167,10 @@ TEST_F(EstimateCli, PrintsToStdoutWithoutOutputFile) {
   ASSERT_EQ(run(box_args() + " --iterations 6"), 0) << err_;
   std::ifstream out(path("stdout.txt"));
   EXPECT_EQ(nlohmann::json::parse(out).at("format"), "ugrasp.particles/1");
-  EXPECT_EQ(err_, "");  // no progress bar: stderr is not a terminal
+  // No progress bar: stderr is not a terminal. (Six iterations leave the box unresolved, so
+  // the fit warning is expected there, and correct.)
+  EXPECT_EQ(err_.find("ugrasp estimate ["), std::string::npos) << err_;
+  EXPECT_NE(err_.find("warning: the cloud does not fit"), std::string::npos) << err_;
 }
 
 // Every bad input: exit 2, a message naming what is wrong, and no output file.
@@ -205,6 +208,9 @@ TEST_F(EstimateCli, BadInputExitsTwoWithoutOutput) {
       {box_args() + vp + " --max-particles 0", "--max-particles"},
       {box_args() + vp + " --hold-zoom-ess 1.5", "--hold-zoom-ess"},
       {box_args() + vp + " --hold-zoom-ess -0.1", "--hold-zoom-ess"},
+      {box_args() + vp + " --max-points 2", "--max-points"},
+      {box_args() + vp + " --min-ess -1", "--min-ess"},
+      {box_args() + vp + " --scene " + path("no_scene.yaml"), "no_scene.yaml"},
       {"--shape mesh:" + path("none.stl") + " --cloud " + path("cloud.ply") + vp, "none.stl"},
       {"--shape box:0,0.03,0.08 --cloud " + path("cloud.ply") + vp, "--shape"},
       {"--shape teapot --cloud " + path("cloud.ply") + vp, "--shape"},
@@ -215,6 +221,56 @@ TEST_F(EstimateCli, BadInputExitsTwoWithoutOutput) {
     EXPECT_FALSE(fs::exists(path("out.json"))) << c.args;
     EXPECT_FALSE(fs::exists(path("out.ply"))) << c.args;
   }
+}
+
+// A cloud written in millimetres runs (exit 0) but warns on stderr, and particles.json says the
+// fit failed and the pose is not ready to grasp; the metre cloud passes silently.
+TEST_F(EstimateCli, FitFailureWarnsAndIsNeverReady) {
+  PointCloud pc = io::read_point_cloud(path("cloud.ply"));
+  for (Vec3& p : pc.points) p *= 1000.0;
+  pc.viewpoint = Pose(Quat::Identity(), 1000.0 * kEye);
+  io::write_point_cloud(path("cloud_mm.ply"), pc);
+  ASSERT_EQ(run("--shape box:0.055,0.035,0.085 --cloud " + path("cloud_mm.ply") + " -o " +
+                path("mm.json")),
+            0)
+      << err_;
+  EXPECT_NE(err_.find("warning: the cloud does not fit the model"), std::string::npos) << err_;
+  std::ifstream in(path("mm.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j.at("fit").at("consistent").get<bool>());
+  EXPECT_FALSE(j.at("ready_to_grasp").get<bool>());
+  EXPECT_GT(j.at("fit").at("statistic").get<double>(), j.at("fit").at("threshold").get<double>());
+
+  ASSERT_EQ(run(box_args() + viewpoint_arg() + " -o " + path("m.json")), 0) << err_;
+  EXPECT_EQ(err_.find("warning"), std::string::npos) << err_;
+  std::ifstream in2(path("m.json"));
+  EXPECT_TRUE(nlohmann::json::parse(in2).at("fit").at("consistent").get<bool>());
+}
+
+// --scene: the scene file's table is a prior; its points are dropped and reported.
+TEST_F(EstimateCli, SceneTableIsAPrior) {
+  const Box box(0.055, 0.035, 0.085);
+  const auto sc = testing::table_scene(box, 18, 12, 301);
+  PointCloud pc;
+  pc.points = sc.points;
+  pc.viewpoint = Pose(Quat::Identity(), kEye);
+  io::write_point_cloud(path("table.ply"), pc);
+  std::ofstream(path("scene.yaml"))
+      << "format: ugrasp.scene/1\nrobot: " << UGRASP_DATA_DIR << "/robots/icub.yaml\n"
+      << "arm: right\ntable: {position: [-0.35, 0.0, -0.025], orientation: [1, 0, 0, 0], "
+         "size: [1.0, 1.0, 0.05]}\n";
+  ASSERT_EQ(run("--shape box:0.055,0.035,0.085 --cloud " + path("table.ply") + " --scene " +
+                path("scene.yaml") + " -o " + path("s.json")),
+            0)
+      << err_;
+  std::ifstream in(path("s.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("input").at("input_points"), 30);
+  EXPECT_GE(j.at("input").at("scene_points_removed").get<int>(), 11);
+  EXPECT_EQ(
+      j.at("input").at("points").get<int>() + j.at("input").at("scene_points_removed").get<int>(),
+      30);
+  EXPECT_EQ(j.at("parameters").at("scene").at("boxes").size(), 1u);
 }
 
 }  // namespace

@@ -71,10 +71,12 @@ TEST(ScalingSeries, WeightsAreNormalisedAndSorted) {
     const Particle& p = r.particles[static_cast<std::size_t>(i) * r.particles.size() / 20];
     EXPECT_DOUBLE_EQ(p.log_likelihood, lik.log_likelihood(p.pose));
   }
-  // Weights at τ = 1: w_i ∝ exp(log_likelihood_i).
+  // Weights at the final τ (1 unless adaptive tempering raised it): w_i ∝ exp(ll_i / τ).
   const Particle& a = r.particles.front();
   const Particle& b = r.particles[r.particles.size() / 3];
-  EXPECT_NEAR(std::log(b.weight / a.weight), b.log_likelihood - a.log_likelihood, 1e-9);
+  EXPECT_GE(r.final_temperature, 1.0);
+  EXPECT_NEAR(std::log(b.weight / a.weight),
+              (b.log_likelihood - a.log_likelihood) / r.final_temperature, 1e-9);
 }
 
 // Appendix A's schedule: δ_n = δ_0 zoom^n, τ_n = max(1, (δ_t,n / δ*_t)²), the final cover at
@@ -88,7 +90,8 @@ TEST(ScalingSeries, ScheduleFollowsAppendixA) {
   o.seed = 4;
   const PointCloudLikelihood lik(ball, synth::make_synthetic_cloud(ball, truth, kEye, o).points,
                                  kEye);
-  const ScalingSeriesParams p = small_params();
+  ScalingSeriesParams p = small_params();
+  p.min_effective_particles = 0.0;  // the paper's schedule exactly (no adaptive tempering)
   const ScalingSeriesResult r = scaling_series(lik, p);
   ASSERT_EQ(r.trace.size(), 36u);
   const double ratio0 = p.initial_rotation_radius / p.initial_translation_radius;
@@ -237,6 +240,7 @@ TEST(ScalingSeries, ZoomIsHeldOnlyAfterCappedFlatIterations) {
   const PointCloudLikelihood lik = tight_cap_box(5);
   ScalingSeriesParams p = tight_cap_params();
   p.hold_zoom_ess_fraction = 0.3;
+  p.min_effective_particles = 0.0;  // τ exactly the paper's schedule
   const ScalingSeriesResult r = scaling_series(lik, p);
   int holds = 0;
   for (std::size_t n = 0; n + 1 < r.trace.size(); ++n) {

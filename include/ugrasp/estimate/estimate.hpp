@@ -1,5 +1,8 @@
-// The pose-distribution stage in one call (paper §3): validate the input, run the Scaling
-// Series with the likelihood of Eq. (4)–(6), analyse the particle set (§3.3).
+// The pose-distribution stage in one call (paper §3): validate the input, remove the points on
+// the scene's table and obstacles and thin a dense cloud (cloud_prior.hpp), run the Scaling
+// Series with the likelihood of Eq. (4)–(6) (poses through the scene's boxes get no weight),
+// analyse the particle set (§3.3) and test the best particle's fit (goodness_of_fit.hpp): a
+// failed fit is never ready to grasp.
 //
 //   ugrasp::estimate::EstimateOptions opt;           // Appendix A defaults
 //   auto est = ugrasp::estimate::estimate_pose(box, cloud.points, viewpoint, opt);
@@ -10,11 +13,14 @@
 // options.series.threads worker threads. Lifetime: nothing is kept after it returns.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/core/point_set.hpp"
+#include "ugrasp/estimate/cloud_prior.hpp"
+#include "ugrasp/estimate/goodness_of_fit.hpp"
 #include "ugrasp/estimate/likelihood.hpp"
 #include "ugrasp/estimate/particle_analysis.hpp"
 #include "ugrasp/estimate/scaling_series.hpp"
@@ -26,14 +32,24 @@ struct EstimateOptions {
   LikelihoodOptions likelihood;
   ScalingSeriesParams series;
   AnalysisParams analysis;
+  ThinningOptions thinning;
+  ScenePrior scene;
+  FitTestOptions fit;
 };
 
 struct PoseEstimate {
   ScalingSeriesResult series;
   ParticleAnalysis analysis;
-  /// Points in the cloud and points that count per pose (⌈keep_fraction·m⌉).
+  /// Points given, points removed as on the scene's boxes, whether the rest was thinned
+  /// (ThinningOptions), the points the likelihood used and those that count per pose
+  /// (⌈keep_fraction·m⌉).
+  std::size_t input_points = 0;
+  std::size_t scene_points_removed = 0;
+  bool thinned = false;
   std::size_t points = 0;
   std::size_t kept_points = 0;
+  /// The goodness-of-fit verdict on the best particle (consistent unless it failed).
+  FitVerdict fit;
   double analysis_seconds = 0.0;
 };
 
@@ -50,6 +66,18 @@ void validate_estimate_input(const std::vector<Vec3>& points, const Vec3& viewpo
 /// Seconds on a monotonic clock (for timings).
 double monotonic_seconds();
 
+/// The noise model's largest standard deviation (m): σ·ray_stretch, or √λ_max(C).
+double largest_noise_std(const SensorNoise& noise);
+
+namespace detail {
+/// Steps 1–2 of estimate_pose on their own: the points off the scene's boxes, then thinned.
+/// Throws InputError("scene", ...) when fewer than kMinimumPoints remain.
+std::vector<Vec3> prepare_cloud(const std::vector<Vec3>& points, const EstimateOptions& options,
+                                PoseEstimate& out);
+/// Marks `out` not ready when its fit failed.
+void apply_fit_verdict(PoseEstimate& out);
+}  // namespace detail
+
 /// Scaling Series + analysis for `shape` (in its own frame) and `cloud` (world frame).
 template <Shape S, PointSet C>
 PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint,
@@ -58,15 +86,39 @@ PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint
   std::vector<Vec3> points(point_count(cloud));
   for (std::size_t i = 0; i < points.size(); ++i) points[i] = point_at(cloud, i);
   validate_estimate_input(points, viewpoint, options);
-  const PointCloudLikelihood<S> likelihood(shape, std::move(points), viewpoint, options.likelihood);
   PoseEstimate out;
+  points = detail::prepare_cloud(points, options, out);
+  const PointCloudLikelihood<S> likelihood(shape, std::move(points), viewpoint, options.likelihood);
   out.points = likelihood.point_count();
   out.kept_points = likelihood.kept_count();
-  out.series = scaling_series(likelihood, options.series, progress);
+  const PoseBallMetric metric(shape.symmetry(), options.series.fold_continuous_symmetry);
+  const Pose centre = options.series.initial_centre.value_or(barycentre_pose(likelihood.points()));
+  if (options.scene.boxes.empty()) {
+    out.series = run_scaling_series(
+        metric, centre, [&likelihood](const Pose& x) { return likelihood.potential(x); },
+        options.series, progress);
+  } else {
+    const PenetrationTest inside(object_surface_samples(shape, options.scene.surface_samples),
+                                 shape.bounding_radius(), options.scene.boxes,
+                                 options.scene.penetration_tolerance);
+    out.series = run_scaling_series(
+        metric, centre,
+        [&](const Pose& x) {
+          return inside.penetrates(x) ? std::numeric_limits<double>::infinity()
+                                      : likelihood.potential(x);
+        },
+        options.series, progress);
+  }
   const double t0 = monotonic_seconds();
   AnalysisParams analysis = options.analysis;
   if (analysis.threads == 0) analysis.threads = options.series.threads;
   out.analysis = analyze_particles(out.series, shape.symmetry(), analysis);
+  std::vector<double> e;
+  likelihood.point_potentials(out.series.best.pose, e);
+  out.fit = fit_verdict(out.series.best.pose, e, likelihood.kept_count(), likelihood.points(),
+                        shape.bounding_radius(), largest_noise_std(options.likelihood.noise),
+                        options.fit);
+  detail::apply_fit_verdict(out);
   out.analysis_seconds = monotonic_seconds() - t0;
   return out;
 }

@@ -1,16 +1,30 @@
 // The Scaling Series annealed particle filter (Petrovskaya & Khatib, T-RO 2011; paper §3.2 and
 // Algorithm 2 in Appendix A; docs/design.md "Algorithms").
 //
+// clang-format off
 //   δ_0 = radius of V_0;  for n = 1..N:
-//     δ_n = zoom·δ_{n−1} (δ_{n−1} when a capped cover's weights are flat, below);  τ_n = max(1,
-//     (δ̂_n / δ*)²) with δ̂_n = δ_0·zoomⁿ, the paper's schedule X̄_n = EvenDensityCover(V_{n−1}, M) (M
-//     draws per δ_{n−1}-ball, rejected inside
-//                                                   the ball of an earlier centre)
-//     w_n ∝ p(D | X)^(1/τ_n)                      (log domain, normalised by the max)
-//     X̄_n = Prune(X̄_n, w_n)                       (systematic resampling, duplicates removed)
+//     δ_n = zoom·δ_{n−1}   (δ_{n−1} when a capped cover's weights are flat, below)
+//     τ̂_n = max(1, (δ̂_n / δ*)²),  δ̂_n = δ_0·zoomⁿ          (the paper's schedule)
+//     X̄_n = EvenDensityCover(V_{n−1}, M)   (M draws per δ_{n−1}-ball, rejected inside the
+//                                          ball of an earlier centre)
+//     τ_n = the least τ ≥ τ̂_n whose weights keep ESS ≥ min(E, |X̄_n|/2)    (adaptive)
+//     w_n ∝ p(D | X)^(1/τ_n)               (log domain, normalised by the max)
+//     X̄_n = Prune(X̄_n, w_n)                (systematic resampling, duplicates removed)
 //     V_n = ∪_{x ∈ X̄_n} B_{δ_n}(x)
-//   X̄ = EvenDensityCover(V_N, M), weights at τ = 1: the weighted set approximates the
-//   posterior of Eq. (3) on V_N.
+//   X̄ = EvenDensityCover(V_N, M), weights at τ = 1 (or the least τ ≥ 1 that keeps the ESS):
+//   the weighted set approximates the posterior of Eq. (3) on V_N.
+// clang-format on
+//
+// Adaptive tempering (a deviation; as in sequential Monte Carlo samplers, Jasra et al., Scand. J.
+// Stat. 2011; Del Moral, Doucet & Jasra, Stat. Comput. 2012): the schedule τ̂_n does not depend
+// on the number of points m, but the potential's range grows with m, so on a dense cloud one
+// particle takes all the weight in the first iteration and the set never recovers. Each
+// iteration's τ_n is therefore raised above τ̂_n, by bisection on log τ, just enough that the
+// effective sample size 1/Σw² stays at min(min_effective_particles, half the cover's particles); it
+// is never below τ̂_n (never colder than the paper), so a sparse cloud whose weights are already
+// spread runs Algorithm 2 exactly. The final set's τ is ≥ 1 by the same rule: when the cover at δ_N
+// cannot resolve the τ = 1 posterior (dense clouds), the set reports the tempered one, which
+// `final_temperature` records, rather than one particle with all the weight.
 //
 // One SE(3) metric (pose_ball.hpp): a δ-ball is a translation ball times a rotation ball whose
 // radii keep their initial ratio, both multiplied by the zoom each step. τ_n uses the
@@ -78,6 +92,14 @@ struct ScalingSeriesParams {
   /// 0.2, 72 % at 0.1; the price is a coarser final set (δ_N not reached) wherever it triggers,
   /// which is why it is not the default.
   double hold_zoom_ess_fraction = 1.0;
+  /// Adaptive tempering (see the header comment): each iteration's τ is the least τ ≥ τ̂_n (1
+  /// for the final set) whose weights have an effective sample size ≥ min(this, half the
+  /// cover's particles). Range >= 0; 0 = the paper's schedule exactly. Default 60
+  /// (docs/estimate.md): 100 also tempered iteration 3 of every sparse horse run (13–20 points)
+  /// and moved its test support from 9/10 to 8/10; 40 and 60 temper none of them, 20 and 40
+  /// leave dense box clouds (1 000–100 000 points) outside their 2σ spread in 2 of 6 trials,
+  /// 60 in none.
+  double min_effective_particles = 60.0;
   /// Redraws of a cover draw that fell inside an earlier ball. Default 0: plain rejection gives
   /// exactly M draws per unit δ-ball volume over the union (each point is sampled only by the
   /// first ball that contains it), so the final weights are unbiased importance weights;
@@ -133,7 +155,11 @@ struct IterationTrace {
   BallRadius cover_radius;
   /// Radius of V_n (δ_n); equals cover_radius on the final cover.
   BallRadius radius;
+  /// τ_n the weights used; scheduled_temperature is the paper's τ̂_n (1 on the final cover).
+  /// They differ when adaptive tempering raised τ (`tempered`).
   double temperature = 1.0;
+  double scheduled_temperature = 1.0;
+  bool tempered = false;
   std::size_t centres = 0;             // balls of V_{n−1}
   std::size_t particles = 0;           // draws kept by the cover (after the cap)
   std::size_t survivors = 0;           // distinct particles after Prune (centres of V_n)
@@ -163,6 +189,11 @@ struct ScalingSeriesResult {
   bool cap_hit = false;
   /// Iterations after which the zoom was held.
   int zoom_holds = 0;
+  /// Iterations (final cover included) whose τ adaptive tempering raised above the schedule.
+  int tempered_iterations = 0;
+  /// τ of the returned weights: 1 unless the final cover's weights had to be tempered
+  /// (ScalingSeriesParams::min_effective_particles); the weights are ∝ exp(log_likelihood / τ).
+  double final_temperature = 1.0;
   std::size_t potential_evaluations = 0;
   double seconds = 0.0;
 };
