@@ -173,10 +173,15 @@ PixelRect transfer_roi(const StereoCalibration& c, const PixelRect& left_roi, do
     hx = std::max(hx, p.x);
     hy = std::max(hy, p.y);
   }
-  const int ix0 = std::max(0, static_cast<int>(std::floor(lx)));
-  const int iy0 = std::max(0, static_cast<int>(std::floor(ly)));
-  const int ix1 = std::min(c.image_width, static_cast<int>(std::ceil(hx)) + 1);
-  const int iy1 = std::min(c.image_height, static_cast<int>(std::ceil(hy)) + 1);
+  // Clipped to the image inset by the left rectangle's smallest margin (at least 1 px), so the
+  // right image keeps as much outside the rectangle for GrabCut's background model.
+  const int m =
+      std::max(1, std::min({left_roi.x, left_roi.y, c.image_width - left_roi.x - left_roi.width,
+                            c.image_height - left_roi.y - left_roi.height}));
+  const int ix0 = std::max(m, static_cast<int>(std::floor(lx)));
+  const int iy0 = std::max(m, static_cast<int>(std::floor(ly)));
+  const int ix1 = std::min(c.image_width - m, static_cast<int>(std::ceil(hx)) + 1);
+  const int iy1 = std::min(c.image_height - m, static_cast<int>(std::ceil(hy)) + 1);
   if (ix1 - ix0 < 1 || iy1 - iy0 < 1)
     throw InputError("roi", "the rectangle " + rect_text(left_roi) +
                                 " maps outside the right image at every depth in [" +

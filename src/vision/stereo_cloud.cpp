@@ -153,7 +153,9 @@ StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& 
     try {
       r.left_segmentation = segment_object(in.left, in.roi, o.segment);
       const PixelRect right_roi =
-          transfer_roi(in.calibration, in.roi, o.roi_min_depth, o.roi_max_depth);
+          o.transfer_right_roi
+              ? transfer_roi(in.calibration, in.roi, o.roi_min_depth, o.roi_max_depth)
+              : in.roi;
       r.right_segmentation = segment_object(in.right, right_roi, o.segment);
     } catch (const InputError& e) {
       std::string msg = e.what();

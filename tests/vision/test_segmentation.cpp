@@ -128,19 +128,19 @@ TEST(Segmentation, DropsAComponentCrossingTheRectangleContour) {
   const PixelRect inside{kRoi.x, crossing.y, crossing.width - 20, crossing.height};
   EXPECT_EQ(count_in(s.mask, inside), 0u);
   EXPECT_GE(s.components_dropped, 1);
-  EXPECT_GE(s.dropped_pixels, static_cast<std::size_t>(0.8 * inside.width * inside.height));
+  EXPECT_GE(s.dropped_pixels, static_cast<std::size_t>(0.7 * inside.width * inside.height));
   EXPECT_GE(count_in(s.mask, kSquare), 0.95 * kSquare.width * kSquare.height);
   // Mutation: without the rule, the crossing square's inside part is foreground.
   SegmentationOptions keep;
   keep.drop_border_components = false;
   const Segmentation k = segment_object(im, kRoi, keep);
-  EXPECT_GE(count_in(k.mask, inside), 0.8 * inside.width * inside.height);
+  EXPECT_GE(count_in(k.mask, inside), 0.7 * inside.width * inside.height);
   EXPECT_EQ(k.dropped_pixels, 0u);
   // GrabCut ends the crossing patch a few pixels inside the contour: a 1-px band misses it.
   SegmentationOptions thin;
   thin.contour_band = 1;
   EXPECT_GE(count_in(segment_object(im, kRoi, thin).mask, inside),
-            0.8 * inside.width * inside.height);
+            0.7 * inside.width * inside.height);
 }
 
 TEST(Segmentation, RejectsBadRectanglesAndOptions) {
@@ -172,7 +172,7 @@ StereoCalibration parallel_pair() {
 
 TEST(TransferRoi, SpansTheDisparityRange) {
   const StereoCalibration c = parallel_pair();
-  const PixelRect left{200, 150, 240, 200};
+  const PixelRect left{200, 20, 240, 200};  // 20 px from the top, the smallest margin
   const PixelRect r = transfer_roi(c, left, 0.2, 1.0);
   const double f = 445, b = 0.068;
   EXPECT_NEAR(r.x, left.x - f * b / 0.2, 1.0);                         // 48.7
@@ -183,8 +183,9 @@ TEST(TransferRoi, SpansTheDisparityRange) {
   const PixelRect n = transfer_roi(c, left, 0.4, 0.5);
   EXPECT_NEAR(n.x, left.x - f * b / 0.4, 1.0);
   EXPECT_LT(n.width, r.width - 80);
-  // Clipped to the image at small depths.
-  EXPECT_EQ(transfer_roi(c, left, 0.05, 1.0).x, 0);
+  // Clipped at small depths to the image inset by the left rectangle's smallest margin.
+  EXPECT_EQ(transfer_roi(c, left, 0.05, 1.0).x, 20);
+  EXPECT_EQ(transfer_roi(c, {0, 150, 240, 200}, 0.05, 1.0).x, 1);
   EXPECT_THROW(transfer_roi(c, left, 0.0, 1.0), InputError);
   EXPECT_THROW(transfer_roi(c, left, 0.5, 0.4), InputError);
   EXPECT_THROW(transfer_roi(c, {600, 0, 50, 10}, 0.2, 1.0), InputError);

@@ -43,13 +43,16 @@ struct SegmentationOptions {
   /// Drop the components near the rectangle's contour (paper §5.1). Default on.
   bool drop_border_components = true;
   /// Width of the band inside the contour that marks a component as connected to it (px).
-  /// Range >= 1; default 8: on the composed test image GrabCut ends a textured patch crossing
-  /// the contour 4 px inside it (1 px would keep it).
-  int contour_band = 8;
+  /// Range >= 1; default 12: on the composed test image GrabCut ends a textured patch crossing
+  /// the contour 4 px inside it at full resolution and 7-8 px inside with downscale 2 (1 px
+  /// keeps it); 12 leaves a margin over the latter.
+  int contour_band = 12;
   /// GrabCut runs on the crop shrunk by this factor (area averaging), its labels are scaled
-  /// back (nearest); the contour rule runs at full resolution. Range [1, 8]; default 1 (full
-  /// resolution, as in the paper).
-  int downscale = 1;
+  /// back (nearest); the contour rule runs at full resolution. Range [1, 8]; default 2: a quarter
+  /// of the pixels; on the rendered scenes of data/scenes, whose rectangles take in background
+  /// beyond the table, full resolution kept the table as foreground in every left image and
+  /// took 10-20 s, half resolution separated the object in all but two (docs/vision.md).
+  int downscale = 2;
 };
 
 struct Segmentation {
@@ -71,12 +74,13 @@ void validate_segmentation_options(const SegmentationOptions& options);
 Segmentation segment_object(const ColorImage& image, const PixelRect& roi,
                             const SegmentationOptions& options = {});
 
-/// The right-image rectangle for the left rectangle `left_roi`: the bounding box, clipped to the
-/// image, of the right-image projections (with distortion) of the points at depths `min_depth`
+/// The right-image rectangle for the left rectangle `left_roi`: the bounding box of the
+/// right-image projections (with distortion) of the points at depths `min_depth`
 /// and `max_depth` (m, along the left optical axis) on the rays through the left rectangle's
-/// corners and edge midpoints. Throws InputError("roi", ...) when `left_roi` leaves the image or
-/// no part of the result lies in the right image, InputError("min_depth"/"max_depth", ...) for
-/// 0 < min_depth < max_depth < ∞ broken.
+/// corners and edges, clipped to the image inset by the left rectangle's smallest distance to
+/// the image border (at least 1 px: GrabCut needs background outside the rectangle). Throws
+/// InputError("roi", ...) when `left_roi` leaves the image or no part of the result lies in the
+/// right image, InputError("min_depth"/"max_depth", ...) for 0 < min_depth < max_depth < ∞ broken.
 PixelRect transfer_roi(const StereoCalibration& calibration, const PixelRect& left_roi,
                        double min_depth, double max_depth);
 

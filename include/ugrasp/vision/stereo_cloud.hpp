@@ -61,11 +61,18 @@ struct StereoCloudOptions {
   /// whole images, no ROI.
   bool segmentation = true;
   SegmentationOptions segment;
+  /// The right image's rectangle: false (default) the scene's left rectangle as it is (the
+  /// paper's "rectangle that corresponds roughly to the tabletop" in each image; the eyes are
+  /// 68 mm apart, so the tabletop moves by its disparity, tens of pixels); true: the left
+  /// rectangle transferred over [roi_min_depth, roi_max_depth] (transfer_roi), which is wider by
+  /// the disparity range and on the rendered scenes takes in background beyond the table, so
+  /// GrabCut keeps the table as foreground (docs/vision.md).
+  bool transfer_right_roi = false;
   /// Depths (m, along the left optical axis) over which the left rectangle is transferred to
-  /// the right image (transfer_roi). Range 0 < min < max < ∞; default [0.2, 1.0] m: everything
-  /// within the iCub's reach seen from its eyes (the arm reaches about 0.6 m from the waist, the
-  /// eyes are about 0.35 m above it) without the far wall, at 68 mm baseline and fx ≈ 445 px a
-  /// disparity range of about 120 px.
+  /// the right image (transfer_roi) when transfer_right_roi is set. Range 0 < min < max < ∞;
+  /// default [0.2, 1.0] m: everything within the iCub's reach seen from its eyes (the arm reaches
+  /// about 0.6 m from the waist, the eyes are about 0.35 m above it) without the far wall, at 68 mm
+  /// baseline and fx ≈ 445 px a disparity range of about 120 px.
   double roi_min_depth = 0.2;
   double roi_max_depth = 1.0;
   StereoMatchOptions matching;
