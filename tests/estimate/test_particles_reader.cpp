@@ -286,7 +286,13 @@ TEST(ParticlesReader, CorruptedFilesGiveInputErrors) {
     }
     const std::string msg = rejection(text);
     const bool not_json = msg.find(": not valid JSON") != std::string::npos;
-    if (not_json == nlohmann_accepts(text) && msg.find("duplicate") == std::string::npos) {
+    // nlohmann::json's lexer takes a NUL byte for the end of input, so it accepts a NUL after
+    // the top-level object, which RFC 8259 (and the reader) reject: not a disagreement.
+    const std::size_t close = text.rfind('}');
+    const bool nul_after_end =
+        close != std::string::npos && text.find('\0', close) != std::string::npos;
+    if (not_json == nlohmann_accepts(text) && msg.find("duplicate") == std::string::npos &&
+        !nul_after_end) {
       if (++disagree <= 5) ADD_FAILURE() << "nlohmann and the reader disagree on: " << msg;
     }
     if (msg.empty()) {
