@@ -59,9 +59,11 @@ int run_merge(const EvalArgs& a) {
   std::vector<eval::EvalRun> runs;
   for (const std::string& d : a.merge) runs.push_back(eval::read_run(d));
   const eval::EvalRun merged = eval::merge_runs(runs, a.merge);
-  std::string command = "ugrasp eval --merge";
-  for (const std::string& d : a.merge) command += " " + d;
-  command += " -o " + a.output + "  (" + canonical_command(merged.parameters, {}) + ")";
+  // The run's own command, then which shards were merged (not the directories: they are local).
+  std::string command = canonical_command(merged.parameters, {}) + " --shard K/" +
+                        std::to_string(merged.shard_count) + " for K in";
+  for (int k : merged.shards) command += " " + std::to_string(k);
+  command += ", then ugrasp eval --merge";
   eval::write_run(merged, a.output, command);
   std::cerr << "merged " << merged.rows.size() << " scenes (shards";
   for (int k : merged.shards) std::cerr << " " << k;
