@@ -275,31 +275,50 @@ io::TextureHints default_texture() {
 
 std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera, int inset,
                              const std::string& where) {
-  // Every second pixel whose ray meets the table top's rectangle (the plane z = +h_z of the
-  // table frame; occlusion by the object does not matter for the rectangle).
+  // The pixels whose ray meets the table top's rectangle (the plane z = +h_z of the table
+  // frame; occlusion by the object does not matter for the rectangle).
   const Vec3 h = 0.5 * table.size;
   const robot::CameraIntrinsics& k = camera.intrinsics;
   const Pose cam_in_table = table.pose.inverse() * camera.pose;
   const Mat3 rot = cam_in_table.matrix();
   const Vec3 o = cam_in_table.translation;
-  int x0 = k.width, y0 = k.height, x1 = -1, y1 = -1;
-  for (int y = 0; y < k.height; y += 2)
-    for (int x = 0; x < k.width; x += 2) {
-      const Vec3 d = rot * pixel_ray(k, Vec2(x, y));
-      if (!(d.z() * (h.z() - o.z()) > 0)) continue;  // the plane is not ahead
-      const double t = (h.z() - o.z()) / d.z();
-      const Vec3 p = o + t * d;
-      if (std::abs(p.x()) > h.x() || std::abs(p.y()) > h.y()) continue;
-      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  const auto on_table = [&](int x, int y) {
+    const Vec3 d = rot * pixel_ray(k, Vec2(x, y));
+    if (!(d.z() * (h.z() - o.z()) > 0)) return false;  // the plane is not ahead
+    const Vec3 p = o + ((h.z() - o.z()) / d.z()) * d;
+    return std::abs(p.x()) <= h.x() && std::abs(p.y()) <= h.y();
+  };
+  // The largest axis-aligned rectangle of table-top pixels (the paper's "rectangle that
+  // corresponds roughly to the tabletop": all of it lies on the table, so the table seen around
+  // it teaches GrabCut the table's colour as background). Row by row, `height[x]` counts the
+  // table pixels ending at this row in column x, and the largest rectangle under that histogram
+  // is found with a stack of increasing heights.
+  std::vector<int> height(std::size_t(k.width), 0);
+  std::vector<int> stack;
+  long best_area = 0;
+  int bx = 0, by = 0, bw = 0, bh = 0;
+  for (int y = 0; y < k.height; ++y) {
+    for (int x = 0; x < k.width; ++x)
+      height[std::size_t(x)] = on_table(x, y) ? height[std::size_t(x)] + 1 : 0;
+    stack.clear();
+    for (int x = 0; x <= k.width; ++x) {
+      const int hx = x < k.width ? height[std::size_t(x)] : 0;
+      while (!stack.empty() && height[std::size_t(stack.back())] >= hx) {
+        const int top = height[std::size_t(stack.back())];
+        stack.pop_back();
+        const int left = stack.empty() ? 0 : stack.back() + 1;
+        const long area = long(top) * (x - left);
+        if (area > best_area)
+          best_area = area, bx = left, by = y - top + 1, bw = x - left, bh = top;
+      }
+      stack.push_back(x);
     }
-  if (x1 < 0) throw InputError(where, "the table top is not in the left image");
-  // Pixels were tested every second one: extend to the untested neighbours.
-  x1 = std::min(k.width - 1, x1 + 1), y1 = std::min(k.height - 1, y1 + 1);
-  x0 += inset, y0 += inset, x1 -= inset, y1 -= inset;
-  if (x1 < x0 || y1 < y0)
+  }
+  if (best_area == 0) throw InputError(where, "the table top is not in the left image");
+  if (bw <= 2 * inset || bh <= 2 * inset)
     throw InputError(where, "the table top covers too little of the left image for a " +
                                 std::to_string(inset) + "-pixel inset");
-  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+  return {bx + inset, by + inset, bw - 2 * inset, bh - 2 * inset};
 }
 
 }  // namespace ugrasp::render

@@ -272,20 +272,21 @@ TEST(RenderImage, TableRoiIsInsetInsideTheTable) {
   RenderOptions o;
   o.supersampling = 1, o.noise_sigma = 0, o.shadows = false;
   const RenderedView v = render_view(s, rig.left, o, 0);
-  // Background lies outside the rectangle (beyond the table's edges), and along the rectangle's
-  // borders most pixels are table.
-  std::size_t outside_bg = 0, border = 0, border_table = 0;
+  // Every pixel of the rectangle is table; outside it lie both background (beyond the table's
+  // edges) and table (the inset ring at least), so GrabCut sees the table as background.
+  std::size_t outside_bg = 0, outside_table = 0, inside = 0, inside_table = 0;
   for (int y = 0; y < 480; ++y)
     for (int x = 0; x < 640; ++x) {
       const bool in = x >= roi[0] && x < roi[0] + roi[2] && y >= roi[1] && y < roi[1] + roi[3];
       const std::uint8_t l = v.labels[static_cast<std::size_t>(y * 640 + x)];
+      if (in) ++inside, inside_table += l == kTable;
       if (!in && l == kBackground) ++outside_bg;
-      const bool on_border = in && (x == roi[0] || y == roi[1] || x == roi[0] + roi[2] - 1 ||
-                                    y == roi[1] + roi[3] - 1);
-      if (on_border) ++border, border_table += l == kTable;
+      if (!in && l == kTable) ++outside_table;
     }
+  EXPECT_EQ(inside_table, inside);
+  EXPECT_GT(inside, 640u * 480u / 4);  // the rectangle is most of the table's image
   EXPECT_GT(outside_bg, 1000u);
-  EXPECT_GT(double(border_table) / border, 0.5);
+  EXPECT_GE(outside_table, 2u * kRoiInset * std::size_t(roi[2] + roi[3]));
   EXPECT_GE(roi[0], kRoiInset);
   EXPECT_LE(roi[0] + roi[2], 640 - kRoiInset);
   EXPECT_THROW(table_roi(scene.table, rig.left, 400, "t"), InputError);

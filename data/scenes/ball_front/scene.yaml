@@ -8,6 +8,6 @@ object: ../../objects/ball.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 608, 348]
+  roi: [16, 39, 509, 239]
   head_joints: [0, 0, 0, -0.5235, 0, -0.2268, -0.6108, 0, 0.1396]
 truth: {position: [-0.3, 0.1, -0.13], orientation: [1, 0, 0, 0]}

@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 608, 362]
+  roi: [16, 56, 509, 234]
   head_joints: [0, 0, 0, -0.4887, 0, -0.2269, -0.61, 0, 0.1396]
 truth: {position: [-0.3, 0.1, -0.1075], orientation: [0.7071067811865476, 0, 0, 0.7071067811865476]}

@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 608, 340]
+  roi: [16, 38, 520, 244]
   head_joints: [0, 0, 0, -0.5235, 0, -0.1919, -0.6108, 0, 0.1396]
 truth: {position: [-0.28, 0.08, -0.1075], orientation: [0.8660254037844387, 0, 0, 0.4999999999999999]}

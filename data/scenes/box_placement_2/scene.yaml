@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 22, 600, 384]
+  roi: [16, 60, 474, 248]
   head_joints: [0, 0, 0, -0.5934, 0, -0.2967, -0.4712, 0, 0.1396]
 truth: {position: [-0.32, 0.14, -0.1075], orientation: [0.9659258262890683, 0, 0, 0.2588190451025207]}

@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 40, 608, 346]
+  roi: [16, 83, 544, 242]
   head_joints: [0, 0, 0, -0.4188, 0, -0.1221, -0.6108, 0, 0.1396]
 truth: {position: [-0.35, 0.05, -0.1075], orientation: [0.5000000000000001, 0, 0, 0.8660254037844386]}

@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 608, 354]
+  roi: [16, 32, 489, 249]
   head_joints: [0, 0, 0, -0.5934, 0, -0.2617, -0.541, 0, 0.1396]
 truth: {position: [-0.3, 0.12, -0.1325], orientation: [0.696364240320019, 0.6963642403200189, 0.1227878039689728, 0.1227878039689728]}

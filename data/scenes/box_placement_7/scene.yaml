@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 38, 608, 368]
+  roi: [17, 88, 512, 224]
   head_joints: [0, 0, 0, -0.4188, 0, -0.2268, -0.6108, 0, 0.1396]
 truth: {position: [-0.33, 0.1, -0.1075], orientation: [0.9659258262890683, 0, 0, -0.2588190451025207]}

@@ -8,6 +8,6 @@ object: ../../objects/glue_stick.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 608, 360]
+  roi: [16, 49, 505, 246]
   head_joints: [0, 0, 0, -0.5585, 0, -0.2268, -0.541, 0, 0.1396]
 truth: {position: [-0.3, 0.1, -0.1], orientation: [1, 0, 0, 0]}

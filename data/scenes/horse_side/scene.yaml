@@ -8,6 +8,6 @@ object: ../../objects/horse.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 608, 362]
+  roi: [16, 56, 511, 233]
   head_joints: [0, 0, 0, -0.4886, 0, -0.2268, -0.6108, 0, 0.1396]
 truth: {position: [-0.3, 0.1, -0.1246], orientation: [0.7071067811865476, 0, 0, 0.7071067811865475]}

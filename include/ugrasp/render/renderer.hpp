@@ -124,11 +124,13 @@ RenderedView render_view(const RenderScene& scene, const CameraView& camera,
 /// and white on light grey, so that stereo finds features on every side.
 io::TextureHints default_texture();
 
-/// The table rectangle of the left image, [x, y, w, h]: the bounding rectangle of the projected
-/// table top (its outline sampled every 5 mm, clipped to the camera's view) clipped to the image,
-/// then inset by `inset` pixels on every side, so that the pixels just inside the image border and
-/// beyond the table's far edge lie outside it. Throws InputError(where, ...) when the table top
-/// is not in the image or the rectangle is empty after the inset.
+/// The table rectangle of the left image, [x, y, w, h] (paper §5.1: "a rectangle in the images
+/// that corresponds roughly to the tabletop"): the largest axis-aligned rectangle of pixels whose
+/// rays meet the table top (occlusion ignored), inset by `inset` pixels on every side. All of it
+/// lies on the table, and table is seen all around it, so GrabCut, which takes what is outside
+/// the rectangle as background, learns the table's colour as background. An object near the
+/// table's edge may fall outside it. Throws InputError(where, ...) when the table top is not in
+/// the image or the rectangle is empty after the inset.
 std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera, int inset,
                              const std::string& where);
 
