@@ -66,6 +66,9 @@ struct FingerModel {
   // Per link j: dθ_j/ds contributed by each motor of `motors`, and the lever arm R_j.
   std::vector<std::vector<double>> link_rates;
   std::vector<double> levers;
+  // Every point of the finger over its whole free closing lies in this sphere (palm frame).
+  Vec3 reach_centre = Vec3::Zero();
+  double reach_radius = 0.0;
 };
 
 struct BoxModel {
@@ -87,6 +90,23 @@ struct Nearest {
   FingerStop what = FingerStop::kNone;
 };
 
+// The closing state of one finger: when each of its motors stopped (1 = never), and for each
+// capsule the parameter at which it came to rest and what it rests on.
+struct FingerState {
+  std::vector<double> motor_stop;
+  std::vector<double> body_stop;
+  std::vector<FingerStop> body_on;
+};
+
+// The object and the environment boxes in the palm frame of one simulation: the fingers'
+// capsules are tabulated in that frame, so the closing never moves them into the world.
+struct Local {
+  Pose object;
+  Mat3 to_object;  // the object's rotation, transposed: palm-frame directions to object frame
+  std::vector<Pose> environment;
+  Vec3 in_object(const Vec3& p) const { return to_object * (p - object.translation); }
+};
+
 }  // namespace
 
 struct GraspSimulator::Impl {
@@ -102,6 +122,8 @@ struct GraspSimulator::Impl {
   bool object_is_mesh = false;
   double object_radius = 0.0;         // about the object frame's origin
   Vec3 object_centre = Vec3::Zero();  // bounding-box centre, object frame (torque origin)
+  Pose object_box;                    // the object's bounding box, object frame
+  Vec3 object_box_half = Vec3::Zero();
   // The whole hand over the whole closing lies in this sphere (palm frame).
   Vec3 swept_centre = Vec3::Zero();
   double swept_radius = 0.0;
@@ -112,6 +134,10 @@ struct GraspSimulator::Impl {
   // looks them up and runs FK only inside the last grid cell of a bisection.
   static constexpr int kGridSteps = 1000;
   std::vector<std::vector<std::vector<Segment>>> grid;  // [finger][i][capsule]
+  // The first contact of each finger pair while both close freely, and the fingers' stops when
+  // nothing but the fingers themselves is touched: independent of the hand and object poses.
+  std::vector<double> free_pair_contact;
+  std::vector<FingerState> free_closing;
 
   Impl(const robot::Hand& h, const AnyShape& obj, std::vector<EnvironmentBox> env,
        SimulationOptions opt)
@@ -140,11 +166,15 @@ struct GraspSimulator::Impl {
         [&](const auto& s) {
           object_radius = s.bounding_radius();
           object_centre = s.bounding_box().center();
+          object_box = Pose(Quat::Identity(), object_centre);
+          object_box_half = 0.5 * s.bounding_box().sizes();
         },
         model);
     build_grid();
+    build_reach();
     build_swept_sphere();
     build_finger_pairs();
+    build_free_closing();
     for (const auto& f : fingers) speeds.push_back(f.speed);
   }
 
@@ -202,67 +232,63 @@ struct GraspSimulator::Impl {
         }
         fm.body_motors.push_back(std::move(moved_by));
       }
-      std::vector<bool> all(fm.motors.size(), true);
-      fm.speed = speed_bound(fm, all);
+      fm.speed = speed_bound(fm, {}, 0.0);
       fingers.push_back(std::move(fm));
     }
   }
 
   robot::JointVector motors_at(double s) const { return open + s * delta; }
 
-  // V_f for the motors still running (running[i] for fm.motors[i]).
-  static double speed_bound(const FingerModel& fm, const std::vector<bool>& running) {
+  // V_f for the motors still running at t (motor fm.motors[i] runs while stop[i] > t; an
+  // empty `stop`: all of them).
+  static double speed_bound(const FingerModel& fm, const std::vector<double>& stop, double t) {
     double v = 0.0;
     for (std::size_t j = 0; j < fm.levers.size(); ++j) {
       double rate = 0.0;
       for (std::size_t i = 0; i < fm.motors.size(); ++i)
-        if (running[i]) rate += fm.link_rates[j][i];
+        if (stop.empty() || stop[i] > t) rate += fm.link_rates[j][i];
       v += std::abs(rate) * fm.levers[j];
     }
     return v;
   }
 
-  // Capsules of finger f at parameter t when each of its motors stops at stop[i]
-  // (fm.motors[i]): on the grid while none has stopped before t.
-  void finger_segments_stopped(int f, double t, const std::vector<double>& stop,
-                               const robot::Transform& palm_world, std::vector<Segment>& out,
-                               robot::FrameList& frames) const {
+  // Capsules of finger f (palm frame) at parameter t when each of its motors stops at stop[i]
+  // (fm.motors[i]): the grid's while none has stopped before t, else by FK into `scratch`.
+  const std::vector<Segment>& finger_at(int f, double t, const std::vector<double>& stop,
+                                        std::vector<Segment>& scratch,
+                                        robot::FrameList& frames) const {
     const FingerModel& fm = fingers[f];
     bool all_running = true;
     for (double st : stop) all_running = all_running && st >= t;
-    if (all_running) return finger_segments(f, t, palm_world, out, frames);
+    if (all_running) return finger_segments(f, t, scratch, frames);
     robot::JointVector q = motors_at(t);
     for (std::size_t i = 0; i < fm.motors.size(); ++i)
       if (stop[i] < t) q[fm.motors[i]] = open[fm.motors[i]] + stop[i] * delta[fm.motors[i]];
     hand.finger_frames(f, q, frames);
-    out.clear();
+    scratch.clear();
     for (const auto& c : fm.capsules) {
-      const robot::Transform tr = palm_world * frames[c.frame];
-      out.push_back({tr * c.a, tr * c.b, c.radius});
+      const robot::Transform& tr = frames[c.frame];
+      scratch.push_back({tr * c.a, tr * c.b, c.radius});
     }
+    return scratch;
   }
 
-  // Capsules of finger f at closing parameter s, world frame (from the grid when s is on it).
-  void finger_segments(int f, double s, const robot::Transform& palm_world,
-                       std::vector<Segment>& out, robot::FrameList& frames) const {
+  // Capsules of finger f at closing parameter s, palm frame (the grid's when s is on it).
+  const std::vector<Segment>& finger_segments(int f, double s, std::vector<Segment>& scratch,
+                                              robot::FrameList& frames) const {
     const double x = s * kGridSteps;
     const double i = std::round(x);
-    if (!grid.empty() && std::abs(x - i) < 1e-9 && i >= 0 && i <= kGridSteps) {
-      const auto& g = grid[f][static_cast<std::size_t>(i)];
-      out.resize(g.size());
-      for (std::size_t k = 0; k < g.size(); ++k)
-        out[k] = {palm_world * g[k].a, palm_world * g[k].b, g[k].radius};
-      return;
-    }
-    fk_segments(f, s, palm_world, out, frames);
+    if (!grid.empty() && std::abs(x - i) < 1e-9 && i >= 0 && i <= kGridSteps)
+      return grid[f][static_cast<std::size_t>(i)];
+    fk_segments(f, s, scratch, frames);
+    return scratch;
   }
 
-  void fk_segments(int f, double s, const robot::Transform& palm_world, std::vector<Segment>& out,
-                   robot::FrameList& frames) const {
+  void fk_segments(int f, double s, std::vector<Segment>& out, robot::FrameList& frames) const {
     hand.finger_frames(f, motors_at(s), frames);
     out.clear();
     for (const auto& c : fingers[f].capsules) {
-      const robot::Transform t = palm_world * frames[c.frame];
+      const robot::Transform& t = frames[c.frame];
       out.push_back({t * c.a, t * c.b, c.radius});
     }
   }
@@ -273,9 +299,44 @@ struct GraspSimulator::Impl {
     for (std::size_t f = 0; f < fingers.size(); ++f) {
       grid[f].resize(kGridSteps + 1);
       for (int i = 0; i <= kGridSteps; ++i)
-        fk_segments(int(f), double(i) / kGridSteps, robot::Transform::Identity(), grid[f][i],
-                    frames);
+        fk_segments(int(f), double(i) / kGridSteps, grid[f][i], frames);
     }
+  }
+
+  // Each finger's reach over its free closing, from the grid: the bounding box's centre, the
+  // farthest capsule end point plus the radius, and the Lipschitz margin V_f h / 2 between
+  // grid points. A finger whose reach meets nothing never stops, so it stays on this sweep.
+  void build_reach() {
+    for (std::size_t f = 0; f < fingers.size(); ++f) {
+      Eigen::AlignedBox3d box;
+      double r = 0.0;
+      for (const auto& cell : grid[f])
+        for (const auto& sg : cell) {
+          box.extend(sg.a);
+          box.extend(sg.b);
+          r = std::max(r, sg.radius);
+        }
+      const Vec3 c = box.center();
+      double rad = 0.0;
+      for (const auto& cell : grid[f])
+        for (const auto& sg : cell) rad = std::max({rad, (sg.a - c).norm(), (sg.b - c).norm()});
+      fingers[f].reach_centre = c;
+      fingers[f].reach_radius = rad + r + fingers[f].speed / (2.0 * kGridSteps);
+    }
+  }
+
+  // The finger-pair contacts of the free closing (every finger closing in the air).
+  void build_free_closing() {
+    std::vector<Segment> sf, sg;
+    robot::FrameList frames;
+    std::vector<FingerState> state;
+    for (int f = 0; f < hand.num_fingers(); ++f) state.push_back(open_state(f));
+    std::vector<double> pair_contact;
+    for (const auto& [f, g] : finger_pairs)
+      pair_contact.push_back(first_finger_contact(f, g, state, sf, sg, frames));
+    stop_finger_contacts(state, sf, sg, frames, false);
+    free_pair_contact = std::move(pair_contact);
+    free_closing = std::move(state);
   }
 
   void build_swept_sphere() {
@@ -288,8 +349,7 @@ struct GraspSimulator::Impl {
     for (int f = 0; f < hand.num_fingers(); ++f) {
       vmax = std::max(vmax, fingers[f].speed);
       for (int i = 0; i <= kSteps; ++i) {
-        finger_segments(f, double(i) / kSteps, robot::Transform::Identity(), seg, frames);
-        for (const auto& sg : seg) {
+        for (const auto& sg : finger_segments(f, double(i) / kSteps, seg, frames)) {
           pts.push_back(sg.a);
           pts.push_back(sg.b);
           r = std::max(r, sg.radius);
@@ -323,7 +383,7 @@ struct GraspSimulator::Impl {
     for (std::size_t f = 0; f < fingers.size(); ++f) {
       table[f].resize(kGrid + 1);
       for (int i = 0; i <= kGrid; ++i)
-        finger_segments(int(f), i * h, robot::Transform::Identity(), table[f][i], frames);
+        table[f][i] = finger_segments(int(f), i * h, table[f][i], frames);
     }
     for (int f = 0; f < int(fingers.size()); ++f)
       for (int g = f + 1; g < int(fingers.size()); ++g) {
@@ -368,12 +428,12 @@ struct GraspSimulator::Impl {
   // Distance of a capsule to the object (≤ 0 when they overlap), or a lower bound when that is
   // farther than kExactBelow. Convex primitives: the segment's distance to the solid, minimised
   // along the segment (convex in t), minus the radius; meshes: FCL.
-  double capsule_object(const Segment& s, const FclShape& caps, const Pose& object) const {
+  double capsule_object(const Segment& s, const FclShape& caps, const Local& at) const {
     const double bound =
-        detail::point_segment_distance(object.translation, s.a, s.b) - s.radius - object_radius;
+        detail::point_segment_distance(at.object.translation, s.a, s.b) - s.radius - object_radius;
     if (bound > kExactBelow) return bound;
-    if (object_is_mesh) return capsule_object_exact(s, caps, object, false);
-    const Vec3 a = object.inverse_apply(s.a), b = object.inverse_apply(s.b);
+    if (object_is_mesh) return capsule_object_exact(s, caps, at.object, false);
+    const Vec3 a = at.in_object(s.a), b = at.in_object(s.b);
     // Tighter bounds before the exact search: a cylinder lies inside the capsule of its radius
     // about its axis segment; a box's distance from the segment's midpoint, less half the
     // segment.
@@ -384,7 +444,7 @@ struct GraspSimulator::Impl {
       if (axis_bound > kExactBelow) return axis_bound;
     } else if (const auto* box = std::get_if<Box>(&model)) {
       const double box_bound =
-          detail::point_box_distance(0.5 * (a + b), Pose(), box->half_extents()) -
+          ((0.5 * (a + b)).cwiseAbs() - box->half_extents()).cwiseMax(0.0).norm() -
           0.5 * (b - a).norm() - s.radius;
       if (box_bound > kExactBelow) return box_bound;
     }
@@ -393,11 +453,8 @@ struct GraspSimulator::Impl {
 
   // min over the segment a-b (object frame) of the distance to the solid primitive.
   double solid_distance(const Vec3& a, const Vec3& b) const {
-    if (const auto* box = std::get_if<Box>(&model)) {
-      const Vec3 h = box->half_extents();
-      return detail::min_along_segment(
-          a, b, [&](const Vec3& p) { return (p.cwiseAbs() - h).cwiseMax(0.0).norm(); });
-    }
+    if (const auto* box = std::get_if<Box>(&model))
+      return detail::segment_box_distance(a, b, box->half_extents()).distance;
     if (const auto* c = std::get_if<Cylinder>(&model)) {
       const double r = c->radius(), h = 0.5 * c->height();
       return detail::min_along_segment(
@@ -407,16 +464,14 @@ struct GraspSimulator::Impl {
     return std::max(detail::point_segment_distance(Vec3::Zero(), a, b) - r, 0.0);
   }
 
-  double capsule_environment(const Segment& s, const BoxModel& box) const {
-    const Vec3 mid = 0.5 * (s.a + s.b);
-    const double bound =
-        detail::point_box_distance(mid, box.pose, box.half) - 0.5 * (s.b - s.a).norm() - s.radius;
+  // Distance of a capsule to an environment box at `pose` (≤ 0 when they overlap), or a lower
+  // bound when that is farther than kExactBelow.
+  static double capsule_environment(const Segment& s, const Pose& pose, const Vec3& half) {
+    const Vec3 a = pose.inverse_apply(s.a), b = pose.inverse_apply(s.b);
+    const double bound = detail::point_box_distance(0.5 * (a + b), Pose(), half) -
+                         0.5 * (s.b - s.a).norm() - s.radius;
     if (bound > kExactBelow) return bound;
-    const Vec3 a = box.pose.inverse_apply(s.a), b = box.pose.inverse_apply(s.b);
-    const Vec3 h = box.half;
-    return detail::min_along_segment(
-               a, b, [&](const Vec3& p) { return (p.cwiseAbs() - h).cwiseMax(0.0).norm(); }) -
-           s.radius;
+    return detail::segment_box_distance(a, b, half).distance - s.radius;
   }
 
   // Inside a mesh object (FCL sees a surface): the closest surface point's normal faces away.
@@ -451,14 +506,6 @@ struct GraspSimulator::Impl {
     return lo;
   }
 
-  // The closing state of one finger: when each of its motors stopped (1 = never), and for each
-  // capsule the parameter at which it came to rest and what it rests on.
-  struct FingerState {
-    std::vector<double> motor_stop;
-    std::vector<double> body_stop;
-    std::vector<FingerStop> body_on;
-  };
-
   // Whether capsule k still moves at t (one of its motors runs past t).
   static bool body_moving(const FingerModel& fm, const FingerState& st, std::size_t k, double t) {
     for (int mi : fm.body_motors[k])
@@ -468,15 +515,15 @@ struct GraspSimulator::Impl {
 
   // Nearest object or environment over the capsules of f that still move at t.
   Nearest moving_nearest(int f, const FingerState& st, double t, const std::vector<Segment>& seg,
-                         const Pose& object, std::vector<Nearest>* per_body = nullptr) const {
+                         const Local& at, std::vector<Nearest>* per_body = nullptr) const {
     Nearest n;
     if (per_body) per_body->assign(seg.size(), Nearest{});
     for (std::size_t k = 0; k < seg.size(); ++k) {
       if (!body_moving(fingers[f], st, k, t)) continue;
       const FclShape& caps = fingers[f].capsules[k].geometry;
-      Nearest nk{capsule_object(seg[k], caps, object), FingerStop::kObject};
-      for (const auto& e : environment) {
-        const double de = capsule_environment(seg[k], e);
+      Nearest nk{capsule_object(seg[k], caps, at), FingerStop::kObject};
+      for (std::size_t e = 0; e < environment.size(); ++e) {
+        const double de = capsule_environment(seg[k], at.environment[e], environment[e].half);
         if (de < nk.distance) nk = {de, FingerStop::kEnvironment};
       }
       if (per_body) (*per_body)[k] = nk;
@@ -503,45 +550,63 @@ struct GraspSimulator::Impl {
       if (st.body_on[k] == FingerStop::kNone && !body_moving(fm, st, k, t)) st.body_stop[k] = t;
   }
 
+  FingerState open_state(int f) const {
+    const FingerModel& fm = fingers[f];
+    return {std::vector<double>(fm.motors.size(), 1.0),
+            std::vector<double>(fm.capsules.size(), 1.0),
+            std::vector<FingerStop>(fm.capsules.size(), FingerStop::kNone)};
+  }
+
+  // Whether finger f, in any configuration of its motors, stays clear of the object and of the
+  // environment: its reach sphere (palm frame) does not meet the object's bounding sphere nor
+  // any environment box. The closing of such a finger cannot stop on either.
+  bool out_of_reach(int f, const Local& at) const {
+    const FingerModel& fm = fingers[f];
+    if ((fm.reach_centre - at.object.translation).norm() <= fm.reach_radius + object_radius)
+      return false;
+    for (std::size_t e = 0; e < environment.size(); ++e)
+      if (detail::point_box_distance(fm.reach_centre, at.environment[e], environment[e].half) <=
+          fm.reach_radius)
+        return false;
+    return true;
+  }
+
   // Closes finger f alone against the object and the environment from s = 0: conservative
   // advancement with the speed bound of the motors still running, bisection of a step that
   // ends in contact, then the touching capsules' motors stop and the others go on.
-  FingerState close_finger(int f, const robot::Transform& palm_world, const Pose& object,
-                           std::vector<Segment>& seg, robot::FrameList& frames) const {
+  FingerState close_finger(int f, const Local& at, std::vector<Segment>& scratch,
+                           robot::FrameList& frames) const {
     const FingerModel& fm = fingers[f];
-    FingerState st{std::vector<double>(fm.motors.size(), 1.0),
-                   std::vector<double>(fm.capsules.size(), 1.0),
-                   std::vector<FingerStop>(fm.capsules.size(), FingerStop::kNone)};
+    FingerState st = open_state(f);
     std::vector<Nearest> per_body;
     double s = 0.0;
     for (int guard = 0; guard < 100000; ++guard) {
-      std::vector<bool> running(fm.motors.size());
       bool any = false;
-      for (std::size_t i = 0; i < fm.motors.size(); ++i) any |= running[i] = st.motor_stop[i] > s;
+      for (double m : st.motor_stop) any = any || m > s;
       if (!any) break;
-      finger_segments_stopped(f, s, st.motor_stop, palm_world, seg, frames);
-      const Nearest n = moving_nearest(f, st, s, seg, object, &per_body);
+      const Nearest n =
+          moving_nearest(f, st, s, finger_at(f, s, st.motor_stop, scratch, frames), at, &per_body);
       if (n.distance <= 0.0) {
         stop_bodies(f, st, s, per_body);
         continue;
       }
-      const double speed = speed_bound(fm, running);
+      const double speed = speed_bound(fm, st.motor_stop, s);
       if (speed <= 0.0) break;
       const double s1 = next_parameter(s, n.distance / speed);
-      finger_segments_stopped(f, s1, st.motor_stop, palm_world, seg, frames);
-      const Nearest n1 = moving_nearest(f, st, s1, seg, object, &per_body);
+      const Nearest n1 = moving_nearest(f, st, s1, finger_at(f, s1, st.motor_stop, scratch, frames),
+                                        at, &per_body);
       if (n1.distance <= 0.0) {
         // Contact inside (s, s1]: bisect to the tolerance; the capsules touching at the upper
         // end stop at the lower one, the last free configuration.
         double hi = s1;
         const double lo = bisect(s, s1, [&](double mid) {
-          finger_segments_stopped(f, mid, st.motor_stop, palm_world, seg, frames);
-          const bool touching = moving_nearest(f, st, mid, seg, object).distance <= 0.0;
+          const bool touching =
+              moving_nearest(f, st, mid, finger_at(f, mid, st.motor_stop, scratch, frames), at)
+                  .distance <= 0.0;
           if (touching) hi = mid;
           return touching;
         });
-        finger_segments_stopped(f, hi, st.motor_stop, palm_world, seg, frames);
-        moving_nearest(f, st, hi, seg, object, &per_body);
+        moving_nearest(f, st, hi, finger_at(f, hi, st.motor_stop, scratch, frames), at, &per_body);
         for (auto& nb : per_body)
           if (nb.distance <= 0.0) nb.distance = 0.0;
         stop_bodies(f, st, lo, per_body);
@@ -555,21 +620,20 @@ struct GraspSimulator::Impl {
   }
 
   // Fingers f and g, each with its motors' stops: the first t at which they touch, or +inf.
+  // Palm frame: it depends on the two fingers' stops alone, not on the hand or object pose.
   double first_finger_contact(int f, int g, const std::vector<FingerState>& st,
-                              const robot::Transform& palm_world, std::vector<Segment>& sf,
-                              std::vector<Segment>& sg, robot::FrameList& frames) const {
+                              std::vector<Segment>& sf, std::vector<Segment>& sg,
+                              robot::FrameList& frames) const {
     double end = 0.0;
     for (int x : {f, g})
       for (double m : st[x].motor_stop) end = std::max(end, m);
     const auto gap = [&](double t) {
-      finger_segments_stopped(f, t, st[f].motor_stop, palm_world, sf, frames);
-      finger_segments_stopped(g, t, st[g].motor_stop, palm_world, sg, frames);
-      return segments_distance(sf, sg);
+      const auto& a = finger_at(f, t, st[f].motor_stop, sf, frames);
+      const auto& b = finger_at(g, t, st[g].motor_stop, sg, frames);
+      return segments_distance(a, b);
     };
     const auto speed = [&](int x, double t) {
-      std::vector<bool> running(fingers[x].motors.size());
-      for (std::size_t i = 0; i < running.size(); ++i) running[i] = st[x].motor_stop[i] > t;
-      return speed_bound(fingers[x], running);
+      return speed_bound(fingers[x], st[x].motor_stop, t);
     };
     double t = 0.0, d = gap(0.0);
     if (d <= 0.0) return kInf;  // touching in the open hand: not a closing event
@@ -585,80 +649,36 @@ struct GraspSimulator::Impl {
     return kInf;
   }
 
-  GraspOutcome run(const Pose& palm_pose, const Pose& object, bool epsilon) const {
-    GraspOutcome out;
+  static bool closes_freely(const FingerState& st) {
+    for (double m : st.motor_stop)
+      if (m != 1.0) return false;
+    return true;
+  }
+
+  // Fingers that touch each other stop every motor still running: the earliest first contact
+  // of a pair, in turn. A pair's first contact depends only on its two fingers' stops, so it is
+  // computed again only when one of them changed, and taken from free_pair_contact (computed
+  // once, in the constructor) while both close freely; with broad_phase off, every pair is
+  // computed every round (the reference path).
+  void stop_finger_contacts(std::vector<FingerState>& state, std::vector<Segment>& sf,
+                            std::vector<Segment>& sg, robot::FrameList& frames, bool reuse) const {
     const int nf = hand.num_fingers();
-    out.finger_s.assign(nf, 0.0);
-    out.finger_stop.assign(nf, FingerStop::kNone);
-    out.motors = open;
-    const robot::Transform palm_world = palm_pose.isometry();
-
-    // Far from the whole swept hand: nothing can touch.
-    if ((palm_pose * swept_centre - object.translation).norm() > swept_radius + object_radius) {
-      out.failed = GraspTest::kNoContact;
-      return out;
-    }
-
-    // 1. Penetration of the open hand (and palm contacts).
-    std::vector<Segment> seg, seg2;
-    robot::FrameList frames;
-    const double pen_tol = options.penetration_tolerance;
-    const auto note_penetration = [&](double d, const std::string& body) {
-      if (-d > out.penetration_depth) {
-        out.penetration_depth = -d;
-        out.penetrating_body = body;
-      }
-    };
-    std::vector<Contact> palm_contacts;
-    for (const auto& b : palm) {
-      const Pose world = palm_pose * b.pose;
-      std::array<Vec3, 2> near;
-      const Pose rel = object.inverse() * world;
-      double d = detail::signed_distance(object_geometry.get(), fcl::Transform3d::Identity(),
-                                         b.geometry.get(), rel.isometry(), &near);
-      if (inside_mesh(world.translation, object)) d = std::min(d, -kInf);
-      note_penetration(d, b.name);
-      if (d <= options.contact_distance && d >= -pen_tol)
-        palm_contacts.push_back(
-            surface_contact(0.5 * (near[0] + near[1]), object, -1, b.name, 0.0, d));
-      for (const auto& e : environment) {
-        note_penetration(detail::signed_distance(e.geometry.get(), e.pose.isometry(),
-                                                 b.geometry.get(), world.isometry()),
-                         b.name + " / " + e.name);
-      }
-    }
-    for (int f = 0; f < nf; ++f) {
-      finger_segments(f, 0.0, palm_world, seg, frames);
-      for (std::size_t k = 0; k < seg.size(); ++k) {
-        const auto& caps = fingers[f].capsules[k];
-        if (detail::point_segment_distance(object.translation, seg[k].a, seg[k].b) - seg[k].radius -
-                object_radius <=
-            0.0) {
-          double d = object_is_mesh ? capsule_object_exact(seg[k], caps.geometry, object, true)
-                                    : capsule_object(seg[k], caps.geometry, object);
-          if (inside_mesh(0.5 * (seg[k].a + seg[k].b), object)) d = -kInf;
-          note_penetration(d, caps.name);
-        }
-        for (const auto& e : environment)
-          note_penetration(capsule_environment(seg[k], e), caps.name + " / " + e.name);
-      }
-    }
-    if (out.penetration_depth > pen_tol) {
-      out.failed = GraspTest::kPenetration;
-      return out;
-    }
-
-    // 2. Each finger against the object and the environment, then against the other fingers:
-    // fingers that touch each other stop every motor still running.
-    std::vector<FingerState> state(nf);
-    for (int f = 0; f < nf; ++f) state[f] = close_finger(f, palm_world, object, seg, frames);
+    std::vector<double> first_t(finger_pairs.size(), kInf);
+    std::vector<bool> stale(finger_pairs.size(), true);
     for (int round = 0; round < 2 * nf; ++round) {
       double first = kInf;
       int ff = -1, gg = -1;
-      for (const auto& [f, g] : finger_pairs) {
-        const double t = first_finger_contact(f, g, state, palm_world, seg, seg2, frames);
-        if (t < first) {
-          first = t;
+      for (std::size_t p = 0; p < finger_pairs.size(); ++p) {
+        const auto [f, g] = finger_pairs[p];
+        if (stale[p] || !reuse) {
+          first_t[p] = reuse && p < free_pair_contact.size() && closes_freely(state[f]) &&
+                               closes_freely(state[g])
+                           ? free_pair_contact[p]
+                           : first_finger_contact(f, g, state, sf, sg, frames);
+          stale[p] = false;
+        }
+        if (first_t[p] < first) {
+          first = first_t[p];
           ff = f;
           gg = g;
         }
@@ -672,8 +692,17 @@ struct GraspSimulator::Impl {
           }
         for (double& m : state[x].motor_stop) m = std::min(m, first);
       }
+      for (std::size_t p = 0; p < finger_pairs.size(); ++p) {
+        const auto [f, g] = finger_pairs[p];
+        if (f == ff || f == gg || g == ff || g == gg) stale[p] = true;
+      }
     }
-    // Per finger: its first resting contact (what stopped it) and the last motor stop.
+  }
+
+  // Per finger: its first resting contact (what stopped it) and the last motor stop; the motors
+  // to command, each at its largest stop among the fingers it drives.
+  void summarise_stops(const std::vector<FingerState>& state, GraspOutcome& out) const {
+    const int nf = hand.num_fingers();
     for (int f = 0; f < nf; ++f) {
       double last = 0.0, first_contact = kInf;
       for (double m : state[f].motor_stop) last = std::max(last, m);
@@ -684,28 +713,129 @@ struct GraspSimulator::Impl {
         }
       out.finger_s[f] = state[f].motor_stop.empty() ? 0.0 : last;
     }
-
-    // 3. Contacts with the object: the palm's, and every finger capsule within contact_distance
-    // of it in the final configuration, at the parameter where it came to rest.
-    out.contacts = palm_contacts;
-    for (int f = 0; f < nf; ++f) {
-      finger_segments_stopped(f, 1.0, state[f].motor_stop, palm_world, seg, frames);
-      for (std::size_t k = 0; k < seg.size(); ++k) {
-        const auto& caps = fingers[f].capsules[k];
-        if (capsule_object(seg[k], caps.geometry, object) > options.contact_distance) continue;
-        Vec3 p;
-        const double d = capsule_object_exact(seg[k], caps.geometry, object, false, &p);
-        if (d > options.contact_distance) continue;
-        out.contacts.push_back(surface_contact(p, object, f, caps.name, state[f].body_stop[k], d));
-      }
-    }
-    // The motors to command: each at its largest stop among the fingers it drives.
     for (int m = 0; m < hand.num_motors(); ++m) {
       double sm = 0.0;
       for (int f = 0; f < nf; ++f)
         for (std::size_t i = 0; i < fingers[f].motors.size(); ++i)
           if (fingers[f].motors[i] == m) sm = std::max(sm, state[f].motor_stop[i]);
       out.motors[m] = open[m] + sm * delta[m];
+    }
+  }
+
+  // `verdict`: only success matters (succeeds()), so the penetration test may stop at the
+  // first body beyond the tolerance; otherwise the deepest one is reported.
+  GraspOutcome run(const Pose& palm_pose, const Pose& object, bool epsilon, bool verdict) const {
+    GraspOutcome out;
+    const int nf = hand.num_fingers();
+    out.finger_s.assign(nf, 0.0);
+    out.finger_stop.assign(nf, FingerStop::kNone);
+    out.motors = open;
+    const bool fast = options.broad_phase;
+    const Pose to_palm = palm_pose.inverse();
+    Local at{to_palm * object, Mat3::Identity(), {}};
+    at.to_object = at.object.rotation.toRotationMatrix().transpose();
+    for (const auto& e : environment) at.environment.push_back(to_palm * e.pose);
+    std::vector<Segment> seg, seg2;
+    robot::FrameList frames;
+
+    // Broad phase: the whole hand, over every configuration, out of reach of the object and of
+    // the environment: nothing can touch or overlap, and the fingers close as they would in the
+    // air (free_closing, computed once).
+    if (fast) {
+      bool clear = (swept_centre - at.object.translation).norm() > swept_radius + object_radius;
+      for (std::size_t e = 0; clear && e < environment.size(); ++e)
+        clear = detail::point_box_distance(swept_centre, at.environment[e], environment[e].half) >
+                swept_radius;
+      if (clear) {
+        summarise_stops(free_closing, out);
+        out.failed = GraspTest::kNoContact;
+        return out;
+      }
+    }
+
+    // 1. Penetration of the open hand (and palm contacts).
+    const double pen_tol = options.penetration_tolerance;
+    const auto note_penetration = [&](double d, const std::string& body) {
+      if (-d > out.penetration_depth) {
+        out.penetration_depth = -d;
+        out.penetrating_body = body;
+      }
+      return verdict && fast && out.penetration_depth > pen_tol;
+    };
+    const auto penetrates = [&] {
+      out.failed = GraspTest::kPenetration;
+      return out;
+    };
+    std::vector<Contact> palm_contacts;
+    // A palm box farther than this from a box (the separating-axis bound) neither touches nor
+    // overlaps it: FCL is not asked (broad phase).
+    constexpr double kRounding = 1e-9;
+    for (const auto& b : palm) {
+      std::array<Vec3, 2> near;
+      const Pose rel = at.object.inverse() * b.pose;
+      if (!fast || detail::box_box_separation(rel, b.half, object_box, object_box_half) <=
+                       options.contact_distance + kRounding) {
+        double d = detail::signed_distance(object_geometry.get(), fcl::Transform3d::Identity(),
+                                           b.geometry.get(), rel.isometry(), &near);
+        if (inside_mesh(b.pose.translation, at.object)) d = std::min(d, -kInf);
+        if (note_penetration(d, b.name)) return penetrates();
+        if (d <= options.contact_distance && d >= -pen_tol)
+          palm_contacts.push_back(
+              surface_contact(0.5 * (near[0] + near[1]), object, -1, b.name, 0.0, d));
+      }
+      for (std::size_t e = 0; e < environment.size(); ++e) {
+        if (fast && detail::box_box_separation(at.environment[e], environment[e].half, b.pose,
+                                               b.half) > kRounding)
+          continue;
+        if (note_penetration(
+                detail::signed_distance(environment[e].geometry.get(), at.environment[e].isometry(),
+                                        b.geometry.get(), b.pose.isometry()),
+                b.name + " / " + environment[e].name))
+          return penetrates();
+      }
+    }
+    for (int f = 0; f < nf; ++f) {
+      const auto& open_seg = finger_segments(f, 0.0, seg, frames);
+      for (std::size_t k = 0; k < open_seg.size(); ++k) {
+        const Segment& sk = open_seg[k];
+        const auto& caps = fingers[f].capsules[k];
+        if (detail::point_segment_distance(at.object.translation, sk.a, sk.b) - sk.radius -
+                object_radius <=
+            0.0) {
+          double d = object_is_mesh ? capsule_object_exact(sk, caps.geometry, at.object, true)
+                                    : capsule_object(sk, caps.geometry, at);
+          if (inside_mesh(0.5 * (sk.a + sk.b), at.object)) d = -kInf;
+          if (note_penetration(d, caps.name)) return penetrates();
+        }
+        for (std::size_t e = 0; e < environment.size(); ++e)
+          if (note_penetration(capsule_environment(sk, at.environment[e], environment[e].half),
+                               caps.name + " / " + environment[e].name))
+            return penetrates();
+      }
+    }
+    if (out.penetration_depth > pen_tol) return penetrates();
+
+    // 2. Each finger against the object and the environment, then against the other fingers.
+    // A finger whose reach cannot meet either closes completely (broad phase).
+    std::vector<FingerState> state(nf);
+    for (int f = 0; f < nf; ++f)
+      state[f] = fast && out_of_reach(f, at) ? open_state(f) : close_finger(f, at, seg, frames);
+    stop_finger_contacts(state, seg, seg2, frames, fast);
+    summarise_stops(state, out);
+
+    // 3. Contacts with the object: the palm's, and every finger capsule within contact_distance
+    // of it in the final configuration, at the parameter where it came to rest.
+    out.contacts = palm_contacts;
+    for (int f = 0; f < nf; ++f) {
+      const auto& final_seg = finger_at(f, 1.0, state[f].motor_stop, seg, frames);
+      for (std::size_t k = 0; k < final_seg.size(); ++k) {
+        const auto& caps = fingers[f].capsules[k];
+        if (capsule_object(final_seg[k], caps.geometry, at) > options.contact_distance) continue;
+        Vec3 p;
+        const double d = capsule_object_exact(final_seg[k], caps.geometry, at.object, false, &p);
+        if (d > options.contact_distance) continue;
+        out.contacts.push_back(surface_contact(p, object, f, caps.name, state[f].body_stop[k], d));
+      }
     }
     if (out.contacts.empty()) {
       out.failed = GraspTest::kNoContact;
@@ -774,10 +904,10 @@ GraspSimulator::GraspSimulator(GraspSimulator&&) noexcept = default;
 GraspSimulator& GraspSimulator::operator=(GraspSimulator&&) noexcept = default;
 
 GraspOutcome GraspSimulator::simulate(const Pose& palm, const Pose& object) const {
-  return impl_->run(palm, object, true);
+  return impl_->run(palm, object, true, false);
 }
 bool GraspSimulator::succeeds(const Pose& palm, const Pose& object) const {
-  return impl_->run(palm, object, false).success;
+  return impl_->run(palm, object, false, true).success;
 }
 const robot::Hand& GraspSimulator::hand() const { return impl_->hand; }
 const SimulationOptions& GraspSimulator::options() const { return impl_->options; }

@@ -8,9 +8,12 @@
 // are located by conservative advancement: from a configuration at distance d, no point of the
 // finger can move more than V_f·Δs (V_f bounds every point's speed, from the joint rates and the
 // lever arms), so the step Δs = d / V_f is safe; steps are never shorter than s_tolerance, and a
-// step that ends in contact is bisected down to s_tolerance. Distances are exact (FCL, GJK);
-// a cheap lower bound (the object's bounding sphere, a box's distance) skips FCL while a body
-// is far away.
+// step that ends in contact is bisected down to s_tolerance. The fingers are tabulated along s
+// in the palm frame, and the object and environment are moved into that frame once per call.
+// Distances are exact: closed-form for a capsule against a box (a convex piecewise quadratic
+// along its axis), a 1-D convex search for a cylinder, FCL (GJK) for meshes and the palm box;
+// a cheap lower bound (the object's bounding sphere, a box's distance) is used while a body is
+// far away. SimulationOptions::broad_phase skips the fingers that cannot reach anything.
 //
 // Success needs, in this order (the first that fails is reported):
 //  1. penetration: no hand body overlaps the object or the environment by more than
@@ -65,6 +68,13 @@ struct SimulationOptions {
   /// own motor, as a tendon-driven finger does and GraspIt!'s autoGrasp simulates; docs/grasp.md
   /// measures both).
   bool stop_whole_finger = false;
+  /// Skip work that provably cannot change the outcome (default true): the whole hand or one
+  /// finger whose reach over the free closing (a bounding sphere from the tabulated sweep plus
+  /// the Lipschitz margin) meets neither the object's bounding sphere nor an environment box
+  /// closes as in the air; finger-pair contacts are reused while the pair's stops are unchanged;
+  /// succeeds() stops the penetration test at the first body beyond the tolerance. false is the
+  /// reference path (every query made); both give the same outcomes (tested on random poses).
+  bool broad_phase = true;
   FrictionModel friction;
 };
 
