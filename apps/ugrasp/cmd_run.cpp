@@ -134,7 +134,7 @@ std::map<std::string, std::vector<std::string>> read_config(const std::string& p
         throw InputError(where, "unknown option (allowed: " + allowed + ")");
       }
       const YAML::Node& v = opt.second;
-      if (v.IsScalar() && o->get_type_size() == 0) {  // a flag
+      if (v.IsScalar() && o->get_expected_max() == 0) {  // a flag
         bool on = false;
         if (!YAML::convert<bool>::decode(v, on))
           throw InputError(where, "a flag: expected true or false");

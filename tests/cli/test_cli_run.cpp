@@ -103,6 +103,37 @@ TEST(CliRun, ChainsTheStagesAndWritesWhatTheCommandsWrite) {
   EXPECT_EQ(g2["grasps"], grasps["grasps"]);
 }
 
+TEST(CliRun, FromARecordedPairWithPictures) {
+  // The rendered ball pair (data/scenes/ball_front): the cloud stage runs, and the pictures are
+  // drawn over the left image.
+  const std::string out = test_dir("ugrasp_run") + "/ball";
+  const auto r = run_cli("run '" + std::string(UGRASP_DATA_DIR) +
+                         "/scenes/ball_front/scene.yaml' --seed 1 -o '" + out + "'");
+  ASSERT_TRUE(r.code == 0 || r.code == 3) << r.err;
+  const json s = read_json(out + "/summary.json");
+  ASSERT_GE(s["stages"].size(), 2u);
+  EXPECT_EQ(s["stages"][0]["stage"], "cloud");
+  EXPECT_EQ(s["stages"][0]["exit_code"], 0);
+  const json cloud = read_json(out + "/cloud.json");
+  EXPECT_GE(cloud["counts"]["points"].get<int>(), 8);
+  EXPECT_EQ(s["cloud"]["counts"]["points"], cloud["counts"]["points"]);
+  EXPECT_TRUE(fs::exists(out + "/debug/matches.png"));
+  ASSERT_FALSE(s["pictures"].empty());
+  for (const auto& p : s["pictures"]) {
+    const std::string png = read_text(out + "/" + p.get<std::string>());
+    ASSERT_GT(png.size(), 1000u) << p;
+    EXPECT_EQ(png.substr(1, 3), "PNG") << p;
+  }
+  // The particles picture is the left image's size (PNG IHDR: width and height, big-endian).
+  const std::string png = read_text(out + "/particles.png");
+  const auto be32 = [&](std::size_t at) {
+    return (unsigned(std::uint8_t(png[at])) << 24) | (unsigned(std::uint8_t(png[at + 1])) << 16) |
+           (unsigned(std::uint8_t(png[at + 2])) << 8) | unsigned(std::uint8_t(png[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 640u);
+  EXPECT_EQ(be32(20), 480u);
+}
+
 TEST(CliRun, ConfigOptionsReachTheirStages) {
   const std::string dir = test_dir("ugrasp_run");
   const std::string cfg = dir + "/config.yaml";
