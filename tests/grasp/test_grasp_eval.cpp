@@ -20,37 +20,31 @@
 #include "grasp_test_util.hpp"
 #include "ugrasp/core/random.hpp"
 #include "ugrasp/estimate/estimate.hpp"
+#include "ugrasp/eval/scenes.hpp"
 #include "ugrasp/grasp/grasp_planner.hpp"
-#include "ugrasp/io/object_file.hpp"
-#include "ugrasp/synth/synthetic_cloud.hpp"
 
 namespace ugrasp::grasp {
 namespace {
 
-// The scene: the iCub root frame (x backward, y right, z up); the table top at z = -0.15.
+// The scene, as the library's evaluation generator (include/ugrasp/eval/scenes.hpp) has it:
+// the iCub root frame (x backward, y right, z up), the table top at z = -0.15, the left eye,
+// the arm's IK start.
+const eval::Workspace kWorkspace;
 constexpr double kTableTop = -0.15;
-EnvironmentBox table() {
-  return {"table", Pose(Quat::Identity(), Vec3(-0.45, 0.0, -0.165)), Vec3(0.6, 1.2, 0.03)};
-}
-// The iCub v2 left eye in the root frame at q = 0 (iKin iCubEye, eye centres
-// (-0.0564, ±0.034, 0.34685) m; the left one at y < 0).
-const Vec3 kLeftEye(-0.0564, -0.034, 0.34685);
-// The arm's IK start (data/scenes/box_front.yaml): torso 0; shoulder -0.52, 0.52, 0; elbow 0.79.
-const std::vector<double> kStartJoints = {0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0};
+EnvironmentBox table() { return kWorkspace.table; }
+const Vec3 kLeftEye = kWorkspace.left_eye;
+const std::vector<double> kStartJoints = kWorkspace.start_joints;
 
 constexpr int kObjectCount = 4;
 const std::array<const char*, kObjectCount> kObjects = {"box", "glue_stick", "ball", "horse"};
 
-const io::ObjectModel& object_model(int i) {
-  static const std::vector<io::ObjectModel> models = [] {
-    std::vector<io::ObjectModel> m;
-    for (const char* name : kObjects)
-      m.push_back(
-          io::load_object_file(std::string(UGRASP_DATA_DIR) + "/objects/" + name + ".yaml"));
-    return m;
-  }();
-  return models[i];
+const std::vector<eval::EvalObject>& eval_objects() {
+  static const std::vector<eval::EvalObject> objects = eval::load_eval_objects(
+      std::string(UGRASP_DATA_DIR) + "/objects", {kObjects.begin(), kObjects.end()});
+  return objects;
 }
+
+const eval::EvalObject& object_model(int i) { return eval_objects()[std::size_t(i)]; }
 
 struct Scene {
   int object = 0;
@@ -63,59 +57,20 @@ struct Scene {
   int outliers = 0;
 };
 
-// Resting on the face whose outward normal (object frame) is `down`, turned by `yaw` about the
-// world z, touching the table top: the centre is support(shape, down) above it.
-Pose resting_pose(const AnyShape& shape, const Vec3& down, double yaw, double x, double y) {
-  const Quat q =
-      Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())) * Quat::FromTwoVectors(down, -Vec3::UnitZ());
-  return Pose(q, Vec3(x, y, kTableTop + support(shape, down)));
-}
-
-// A stable resting side per object: a box face, the cylinder's side or a cap, the horse's hooves
-// (its file's up axis is +z, hooves at the bounding box's z minimum); `pick` in [0, 6) chooses.
-std::pair<Vec3, std::string> resting_side(int object, std::uint64_t pick) {
-  static const char* const kFace[] = {"+x", "-x", "+y", "-y", "+z", "-z"};
-  const std::string name = kObjects[object];
-  if (name == "box") {
-    Vec3 d = Vec3::Zero();
-    d[int(pick / 2)] = pick % 2 ? -1.0 : 1.0;
-    return {d, std::string(kFace[pick]) + " face"};
-  }
-  if (name == "glue_stick") {
-    if (pick % 2 == 0) return {Vec3::UnitX(), "side"};
-    if (pick % 4 == 1) return {Vec3::UnitZ(), "+z cap"};
-    return {-Vec3::UnitZ(), "-z cap"};
-  }
-  return {-Vec3::UnitZ(), name == "horse" ? "hooves" : "any"};
-}
-
-// Generator A, the protocol's: placements, rest and yaw uniformly random, clouds from
-// synth::make_synthetic_cloud with 8-25 points, sigma 2-8 mm, 0-15 % outliers, from the left eye
-// moved by up to 1 cm per axis (head motion).
-Scene random_scene(int i, Rng rng) {
+// Generator A, the protocol's: eval::make_scene (the one `ugrasp eval` runs) with seed 2014:
+// placements, rest and yaw uniformly random, clouds from synth::make_synthetic_cloud with 8-25
+// points, sigma 2-8 mm, 0-15 % outliers, from the left eye moved by up to 1 cm per axis.
+Scene random_scene(int i) {
+  const eval::Scene e = eval::make_scene(eval_objects(), 2014, i);
   Scene s;
-  s.object = i % kObjectCount;
-  const AnyShape& shape = object_model(s.object).shape;
-  const double x = rng.uniform(-0.36, -0.24), y = rng.uniform(0.0, 0.2);
-  const double yaw = rng.uniform(0.0, 2.0 * kPi);
-  const auto [down, rest] = resting_side(s.object, rng.below(6));
-  s.rest = rest;
-  s.truth = resting_pose(shape, down, yaw, x, y);
-  if (std::string(kObjects[s.object]) == "ball") s.truth.rotation = rng.rotation();
-  s.viewpoint =
-      kLeftEye + Vec3(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01));
-  synth::SynthOptions o;
-  o.points = 8 + rng.below(18);
-  o.sigma = rng.uniform(0.002, 0.008);
-  o.outlier_fraction = rng.uniform(0.0, 0.15);
-  o.seed = rng.next_u64();
-  const auto cloud = std::visit(
-      [&](const auto& sh) { return synth::make_synthetic_cloud(sh, s.truth, s.viewpoint, o); },
-      shape);
-  s.cloud = cloud.points;
-  s.points = int(o.points);
-  s.sigma = o.sigma;
-  s.outliers = int(cloud.outlier_indices.size());
+  s.object = e.object;
+  s.truth = e.truth;
+  s.viewpoint = e.viewpoint;
+  s.cloud = e.cloud;
+  s.rest = e.rest;
+  s.points = e.points;
+  s.sigma = e.sigma;
+  s.outliers = e.outliers;
   return s;
 }
 
@@ -132,9 +87,10 @@ Scene grid_scene(int j) {
   const int cell = (j / kObjectCount + j) % 9;
   const double x = -0.34 + 0.04 * (cell / 3), y = 0.02 + 0.08 * (cell % 3);
   const double yaw = std::fmod(2.399963229728653 * j, 2.0 * kPi);  // golden angle
-  const auto [down, rest] = resting_side(s.object, std::uint64_t(j / kObjectCount) % 6);
-  s.rest = rest;
-  s.truth = resting_pose(shape, down, yaw, x, y);
+  const eval::RestingSide side =
+      eval::resting_side(kObjects[s.object], std::uint64_t(j / kObjectCount) % 6);
+  s.rest = side.name;
+  s.truth = eval::resting_pose(shape, side.down, yaw, x, y, kTableTop);
   if (std::string(kObjects[s.object]) == "ball")
     s.truth.rotation = Quat(Eigen::AngleAxisd(0.7 * j, Vec3(1.0, 0.3 * j, -0.5).normalized()));
   s.viewpoint = kLeftEye;
@@ -452,8 +408,7 @@ constexpr int kGridScenes = 24;    // 6 per object
 
 TEST(GraspEval, RobustAtLeastAsGoodAsBestParticleSlow) {
   std::vector<Scene> a, b;
-  const Rng base(2014);
-  for (int i = 0; i < kRandomScenes; ++i) a.push_back(random_scene(i, base.stream(i)));
+  for (int i = 0; i < kRandomScenes; ++i) a.push_back(random_scene(i));
   for (int j = 0; j < kGridScenes; ++j) b.push_back(grid_scene(j));
   // The clouds are what the protocol asks: 8-25 points, at most 15 % outliers.
   for (const auto* set : {&a, &b})
