@@ -20,6 +20,7 @@
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/io/json.hpp"
 #include "ugrasp/io/output_file.hpp"
+#include "ugrasp/io/parse.hpp"
 #include "ugrasp/io/point_cloud.hpp"
 #include "ugrasp/io/scene_file.hpp"
 #include "ugrasp/vision/stereo_cloud.hpp"
@@ -28,8 +29,8 @@ namespace ugrasp::cli {
 namespace {
 
 struct CloudArgs {
-  std::string scene, output, debug, features = "sift";
-  bool no_segmentation = false;
+  std::string scene, output, debug, features = "sift", ratio;
+  bool no_segmentation = false, no_left_right_check = false;
 };
 
 nlohmann::ordered_json rect_json(const vision::PixelRect& r) {
@@ -50,6 +51,12 @@ int run_cloud(const CloudArgs& a) {
   vision::StereoCloudOptions o;
   o.segmentation = !a.no_segmentation;
   o.matching.features = vision::parse_feature_type(a.features, "--features");
+  if (!a.ratio.empty()) {
+    o.matching.ratio = io::parse_number(a.ratio, "--ratio");
+    if (!(o.matching.ratio > 0.0 && o.matching.ratio <= 1.0))
+      throw InputError("--ratio", "must be in (0, 1] (got " + a.ratio + ")");
+  }
+  o.matching.left_right_check = !a.no_left_right_check;
   if (!a.output.empty()) {
     io::cloud_format_from_path(a.output);
     io::check_output_path(a.output);
@@ -131,6 +138,11 @@ CommandRegistration reg(
       app.add_flag("--no-segmentation", args->no_segmentation,
                    "Match over the whole images (no GrabCut, no ROI)");
       app.add_option("--features", args->features, "sift (default), orb or akaze");
+      app.add_option("--ratio", args->ratio,
+                     "Lowe's ratio test among the candidates on the epipolar line, (0, 1] (off)");
+      app.add_flag(
+          "--no-left-right-check", args->no_left_right_check,
+          "Keep matches whose left feature is not the right one's best (the paper's rule)");
       app.add_option("--debug", args->debug,
                      "Directory for PNGs of the stages (masks, features, matches)");
       return [args] { return run_cloud(*args); };

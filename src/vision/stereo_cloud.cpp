@@ -1,6 +1,7 @@
 // The stereo perception chain on a scene's recorded pair, and its debug images.
 #include "ugrasp/vision/stereo_cloud.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "cv_bridge.hpp"
 #include "ugrasp/core/error.hpp"
@@ -135,12 +137,32 @@ StereoInput load_stereo_input(const io::Scene& scene) {
 }
 
 void validate_stereo_cloud_options(const StereoCloudOptions& o) {
+  if (!(o.object_roi_margin >= 0)) throw InputError("object_roi_margin", "must be >= 0 px");
   validate_segmentation_options(o.segment);
   if (!(o.roi_min_depth > 0) || !std::isfinite(o.roi_min_depth))
     throw InputError("roi_min_depth", "must be a positive, finite depth in metres");
   if (!(o.roi_max_depth > o.roi_min_depth) || !std::isfinite(o.roi_max_depth))
     throw InputError("roi_max_depth", "must be finite and above roi_min_depth");
 }
+
+namespace {
+
+// The bounding box of a mask's non-zero pixels grown by `margin` and clipped to the image;
+// nothing when the mask is empty.
+std::optional<PixelRect> mask_bounding_box(const GrayImage& mask, int margin) {
+  int x0 = mask.width, y0 = mask.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < mask.height; ++y)
+    for (int x = 0; x < mask.width; ++x)
+      if (mask.pixels[std::size_t(y) * std::size_t(mask.width) + std::size_t(x)]) {
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      }
+  if (x1 < 0) return std::nullopt;
+  x0 = std::max(0, x0 - margin), y0 = std::max(0, y0 - margin);
+  x1 = std::min(mask.width - 1, x1 + margin), y1 = std::min(mask.height - 1, y1 + margin);
+  return PixelRect{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+}  // namespace
 
 StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& o) {
   validate_stereo_cloud_options(o);
@@ -152,10 +174,13 @@ StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& 
   if (o.segmentation) {
     try {
       r.left_segmentation = segment_object(in.left, in.roi, o.segment);
-      const PixelRect right_roi =
-          o.transfer_right_roi
-              ? transfer_roi(in.calibration, in.roi, o.roi_min_depth, o.roi_max_depth)
-              : in.roi;
+      PixelRect right_roi = o.transfer_right_roi ? transfer_roi(in.calibration, in.roi,
+                                                                o.roi_min_depth, o.roi_max_depth)
+                                                 : in.roi;
+      if (o.right_roi_from_left_object) {
+        if (const auto box = mask_bounding_box(r.left_segmentation->mask, o.object_roi_margin))
+          right_roi = transfer_roi(in.calibration, *box, o.roi_min_depth, o.roi_max_depth);
+      }
       r.right_segmentation = segment_object(in.right, right_roi, o.segment);
     } catch (const InputError& e) {
       std::string msg = e.what();

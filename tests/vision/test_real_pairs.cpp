@@ -237,7 +237,9 @@ TEST_F(RealPairs, SiftMatchesOnTheEpipolarLinesLieOnTheBoard) {
     return den == 0 ? 0.0 : static_cast<double>(num) / static_cast<double>(den);
   };
 
-  const StereoMatchResult m = match_stereo(image("left", kPair), image("right", kPair), c);
+  StereoMatchOptions paper;  // the paper's rule alone: nearest descriptor on the epipolar band
+  paper.left_right_check = false;
+  const StereoMatchResult m = match_stereo(image("left", kPair), image("right", kPair), c, paper);
   const Stats s = stats(m);
   std::printf(
       "[ measured ] pair %02d SIFT: %zu / %zu features, %zu left features matched on the "
@@ -272,7 +274,7 @@ TEST_F(RealPairs, SiftMatchesOnTheEpipolarLinesLieOnTheBoard) {
   // ~9 px, so the band holds wrong candidates and few points land on the board.
   StereoCalibration tilted = c;
   tilted.R = Eigen::AngleAxisd(kPi / 180, c.T.normalized()).toRotationMatrix() * c.R;
-  const Stats st = stats(match_stereo(image("left", kPair), image("right", kPair), tilted));
+  const Stats st = stats(match_stereo(image("left", kPair), image("right", kPair), tilted, paper));
   EXPECT_LT(frac(st.on_board_near, st.on_board), 0.5 * frac(s.on_board_near, s.on_board));
 }
 

@@ -61,15 +61,24 @@ struct StereoCloudOptions {
   /// whole images, no ROI.
   bool segmentation = true;
   SegmentationOptions segment;
-  /// The right image's rectangle: false (default) the scene's left rectangle as it is (the
-  /// paper's "rectangle that corresponds roughly to the tabletop" in each image; the eyes are
-  /// 68 mm apart, so the tabletop moves by its disparity, tens of pixels); true: the left
-  /// rectangle transferred over [roi_min_depth, roi_max_depth] (transfer_roi), which is wider by
-  /// the disparity range and on the rendered scenes takes in background beyond the table, so
-  /// GrabCut keeps the table as foreground (docs/vision.md).
+  /// The right image's rectangle. Default: where the object found in the left image can appear
+  /// in the right one -- the bounding box of the left mask, padded by `object_roi_margin`,
+  /// transferred over [roi_min_depth, roi_max_depth] (transfer_roi). The scene gives only the
+  /// left image's rectangle; the tabletop moves by its disparity (tens of pixels at 68 mm
+  /// baseline), so the same rectangle cuts through an object near its edge in the right image,
+  /// and the contour rule then drops it. When the left mask is empty, or this is off, the
+  /// right rectangle is `transfer_right_roi`'s choice below.
+  bool right_roi_from_left_object = true;
+  /// Padding of the left object's bounding box before the transfer (px). Range >= 0; default 24:
+  /// twice the contour band, so the object stays clear of the band in the right image.
+  int object_roi_margin = 24;
+  /// Used when right_roi_from_left_object is off or finds no object: false (default) the scene's
+  /// left rectangle as it is; true: the left rectangle transferred over [roi_min_depth,
+  /// roi_max_depth] (transfer_roi), which is wider by the disparity range and may take in
+  /// background beyond the table, so that GrabCut keeps the table as foreground.
   bool transfer_right_roi = false;
-  /// Depths (m, along the left optical axis) over which the left rectangle is transferred to
-  /// the right image (transfer_roi) when transfer_right_roi is set. Range 0 < min < max < ∞;
+  /// Depths (m, along the left optical axis) over which a left rectangle is transferred to
+  /// the right image (transfer_roi). Range 0 < min < max < ∞;
   /// default [0.2, 1.0] m: everything within the iCub's reach seen from its eyes (the arm reaches
   /// about 0.6 m from the waist, the eyes are about 0.35 m above it) without the far wall, at 68 mm
   /// baseline and fx ≈ 445 px a disparity range of about 120 px.

@@ -57,8 +57,13 @@ struct StereoMatchOptions {
   /// Lowe (IJCV 2004) recommends 0.8 for SIFT.
   double ratio = 0.0;
   /// Keep only matches whose left feature is also the right feature's best left candidate.
-  /// Default off (paper §5.1 has no such check).
-  bool left_right_check = false;
+  /// Default on, a departure from paper §5.1 (which has no such check): on the rendered scenes
+  /// of data/scenes, whose printed and checkered textures repeat along the epipolar lines, the
+  /// paper's rule alone leaves the median point 2-45 mm from the object's surface (box, glue
+  /// stick, ball; 7 scenes) and a third to a half of the points more than 1 cm off, beyond the
+  /// estimate's 20 % trimming; with the check every median is <= 4.5 mm and 70-94 % of the
+  /// points lie within 1 cm, at 40-60 % of the points (docs/vision.md). Off gives the paper's rule.
+  bool left_right_check = true;
   /// Strongest features kept per image (by detector response). 0 (the default): SIFT and AKAZE
   /// keep all, ORB keeps 5000 (its own default of 500 is too sparse for a cloud).
   int max_features = 0;
