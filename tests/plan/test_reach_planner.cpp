@@ -147,7 +147,11 @@ TEST(ReachPlanner, CheckPathCatchesAPathThroughTheObject) {
   // The check can fail: the straight motion start -> grasp of the spread scene passes through
   // the box at its most likely pose.
   const ReachProblem pb = spread_problem();
-  const ReachPlannerOptions o;
+  ReachPlannerOptions o;
+  // One grasp and a long limit: the planned path below must not depend on the machine's speed
+  // (under the sanitizers the search is several times slower than the default 1.25 s share).
+  o.max_grasps = 1;
+  o.time_limit = 60.0;
   const ReachCost model = model_of(pb, o);
   ReachPath fake;
   fake.extent = 5.9;
@@ -262,7 +266,9 @@ struct FallbackScene {
     ReachPlannerOptions o;
     o.pregrasp_distance = 0.0;  // the goal is the grasp's arm joints (their forearm in the ring)
     o.pregrasp_solutions = 1;   // only the IK solution from the grasp's arm joints
-    o.time_limit = 1.0;
+    // 1 s per search (4 s / 4): the trapped grasp spends all of its share whatever the
+    // machine; the free one needs a fraction of it even under the sanitizers.
+    o.time_limit = 4.0;
     o.max_grasps = 4;
     return o;
   }();
@@ -286,10 +292,10 @@ TEST(ReachPlanner, TrappedBestGraspFallsBackToTheNextInItsTimeShare) {
   EXPECT_EQ(r.attempts[0].goal_states, 1);
   EXPECT_FALSE(r.attempts[0].reached);
   EXPECT_THAT(r.attempts[0].outcome, HasSubstr("no path within its time share"));
-  // Shares: the time left over the searches still allowed, 1 s / 4, then what is left / 3.
-  EXPECT_DOUBLE_EQ(r.attempts[0].time_share, 0.25);
-  EXPECT_GE(r.attempts[0].planning_seconds, 0.25);
-  EXPECT_NEAR(r.attempts[1].time_share, (1.0 - r.attempts[0].planning_seconds) / 3, 1e-12);
+  // Shares: the time left over the searches still allowed, 4 s / 4, then what is left / 3.
+  EXPECT_DOUBLE_EQ(r.attempts[0].time_share, 1.0);
+  EXPECT_GE(r.attempts[0].planning_seconds, 1.0);
+  EXPECT_NEAR(r.attempts[1].time_share, (4.0 - r.attempts[0].planning_seconds) / 3, 1e-12);
   EXPECT_TRUE(r.attempts[1].reached);
   EXPECT_EQ(r.attempts[1].outcome, "reached");
   ASSERT_EQ(r.skipped.size(), 1u);
