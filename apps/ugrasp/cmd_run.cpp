@@ -388,6 +388,7 @@ int run_all(RunArgs a) {
 
   std::vector<StageRun> stages;
   std::vector<std::string> pictures;
+  ordered_json summary;
   std::string cloud = "cloud.ply";
   try {
     const WorkingDirectory in_staging(tmp);
@@ -418,7 +419,7 @@ int run_all(RunArgs a) {
     if (!a.no_pictures && scene.camera) pictures = draw_pictures(scene, ".", cloud);
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const ordered_json summary = summary_json(a, scene, stages, ".", total, pictures);
+    summary = summary_json(a, scene, stages, ".", total, pictures);
     io::write_file_atomically("summary.json", summary.dump(1) + "\n");
   } catch (...) {
     fs::remove_all(tmp);
@@ -426,7 +427,6 @@ int run_all(RunArgs a) {
   }
   publish(tmp, out);
 
-  const ordered_json summary = read_json_file((out / "summary.json").string());
   std::cerr << "ugrasp run: " << (summary["complete"].get<bool>() ? "done" : "stopped") << " in "
             << secs(summary["total_seconds"].get<double>()) << " s; results in " << out.string()
             << "\n";
