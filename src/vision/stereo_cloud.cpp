@@ -150,16 +150,12 @@ namespace {
 // The bounding box of a mask's non-zero pixels grown by `margin` and clipped to the image;
 // nothing when the mask is empty.
 std::optional<PixelRect> mask_bounding_box(const GrayImage& mask, int margin) {
-  int x0 = mask.width, y0 = mask.height, x1 = -1, y1 = -1;
-  for (int y = 0; y < mask.height; ++y)
-    for (int x = 0; x < mask.width; ++x)
-      if (mask.pixels[std::size_t(y) * std::size_t(mask.width) + std::size_t(x)]) {
-        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-      }
-  if (x1 < 0) return std::nullopt;
-  x0 = std::max(0, x0 - margin), y0 = std::max(0, y0 - margin);
-  x1 = std::min(mask.width - 1, x1 + margin), y1 = std::min(mask.height - 1, y1 + margin);
-  return PixelRect{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+  const cv::Rect box = cv::boundingRect(detail::to_mat(mask.view()));
+  if (box.area() == 0) return std::nullopt;
+  const int x0 = std::max(0, box.x - margin), y0 = std::max(0, box.y - margin);
+  const int x1 = std::min(mask.width, box.x + box.width + margin);
+  const int y1 = std::min(mask.height, box.y + box.height + margin);
+  return PixelRect{x0, y0, x1 - x0, y1 - y0};
 }
 
 }  // namespace
