@@ -140,13 +140,14 @@ void append_number(std::string& out, double v, bool as_float) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Binary helpers (files are little-endian; the host may not be).
+// Binary helpers (files are little-endian, but for PLY binary_big_endian; the host may be
+// either).
 
 template <class T>
-T load_le(const char* p) {
+T load(const char* p, std::endian order) {
   T v;
   std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1) {
+  if (sizeof(T) > 1 && order != std::endian::native) {
     auto* b = reinterpret_cast<unsigned char*>(&v);
     std::reverse(b, b + sizeof(T));
   }
@@ -235,17 +236,18 @@ int scalar_size(Scalar t) {
 
 bool is_float(Scalar t) { return t == Scalar::kF32 || t == Scalar::kF64; }
 
-double load_scalar(const char* p, Scalar t) {
-  return with_scalar_type(t, [p](auto x) { return static_cast<double>(load_le<decltype(x)>(p)); });
+double load_scalar(const char* p, Scalar t, std::endian order = std::endian::little) {
+  return with_scalar_type(
+      t, [p, order](auto x) { return static_cast<double>(load<decltype(x)>(p, order)); });
 }
 
 // An integer list length stored with type t; negative lengths are reported by the caller. The
 // header parser only admits integer types of up to 32 bits for list counts (-1 otherwise).
-std::int64_t load_count(const char* p, Scalar t) {
-  return with_scalar_type(t, [p](auto x) -> std::int64_t {
+std::int64_t load_count(const char* p, Scalar t, std::endian order) {
+  return with_scalar_type(t, [p, order](auto x) -> std::int64_t {
     using T = decltype(x);
     if constexpr (std::is_integral_v<T> && sizeof(T) <= 4)
-      return static_cast<std::int64_t>(load_le<T>(p));
+      return static_cast<std::int64_t>(load<T>(p, order));
     else
       return -1;
   });
@@ -268,12 +270,18 @@ bool fits_integer(double v, Scalar t) {
 }
 
 // Adds a decoded point, rejecting (or dropping) non-finite coordinates. `where()` names the
-// point in an error message; it is only called on error (no string work per point).
+// point in an error message; it is only called on error (no string work per point). With
+// `nan_means_missing` (PCD) a point whose x, y and z are all NaN is a pixel without depth of an
+// organised cloud: it is left out and counted in cloud.skipped_nan_points.
 template <class Where>
 void add_point(PointCloud& cloud, const double xyz[3], const CloudReadOptions& options,
-               const std::string& name, Where&& where) {
+               const std::string& name, Where&& where, bool nan_means_missing = false) {
   if (std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2])) {
     cloud.points.emplace_back(xyz[0], xyz[1], xyz[2]);
+    return;
+  }
+  if (nan_means_missing && std::isnan(xyz[0]) && std::isnan(xyz[1]) && std::isnan(xyz[2])) {
+    ++cloud.skipped_nan_points;
     return;
   }
   if (options.skip_non_finite) return;
@@ -343,7 +351,7 @@ bool ply_scalar(std::string_view name, Scalar& t) {
 }
 
 struct PlyHeader {
-  enum class Format { kAscii, kBinaryLittleEndian } format = Format::kAscii;
+  enum class Format { kAscii, kBinaryLittleEndian, kBinaryBigEndian } format = Format::kAscii;
   std::vector<PlyElement> elements;
   std::size_t body_start = 0;  // byte offset of the first body byte
   int body_first_line = 0;     // line number of the first body line (ascii)
@@ -402,15 +410,13 @@ PlyHeader parse_ply_header(std::string_view text, const std::string& name) {
       if (tok.size() != 3)
         throw InputError(name, line_prefix(ln) +
                                    "malformed format line (expected 'format "
-                                   "ascii|binary_little_endian 1.0')");
+                                   "ascii|binary_little_endian|binary_big_endian 1.0')");
       if (tok[1] == "ascii") {
         h.format = PlyHeader::Format::kAscii;
       } else if (tok[1] == "binary_little_endian") {
         h.format = PlyHeader::Format::kBinaryLittleEndian;
       } else if (tok[1] == "binary_big_endian") {
-        throw InputError(name, line_prefix(ln) +
-                                   "format binary_big_endian is not supported (convert the file "
-                                   "to binary_little_endian or ascii)");
+        h.format = PlyHeader::Format::kBinaryBigEndian;
       } else {
         throw InputError(name, line_prefix(ln) + "unknown format " + quoted(tok[1]));
       }
@@ -613,6 +619,8 @@ void read_ply_binary(std::string_view text, const PlyHeader& h, const std::strin
   const char* data = text.data();
   std::size_t pos = h.body_start;
   const std::size_t end = text.size();
+  const std::endian order =
+      h.format == PlyHeader::Format::kBinaryBigEndian ? std::endian::big : std::endian::little;
   for (std::size_t ei = 0; ei < h.elements.size(); ++ei) {
     const PlyElement& e = h.elements[ei];
     const bool is_vertex = ei == h.vertex_element;
@@ -642,9 +650,9 @@ void read_ply_binary(std::string_view text, const PlyHeader& h, const std::strin
         cloud.points.reserve(static_cast<std::size_t>(e.count));
         for (std::uint64_t i = 0; i < e.count; ++i) {
           const char* rec = data + pos + i * stride;
-          const double xyz[3] = {load_scalar(rec + offset[0], type[0]),
-                                 load_scalar(rec + offset[1], type[1]),
-                                 load_scalar(rec + offset[2], type[2])};
+          const double xyz[3] = {load_scalar(rec + offset[0], type[0], order),
+                                 load_scalar(rec + offset[1], type[1], order),
+                                 load_scalar(rec + offset[2], type[2], order)};
           add_point(cloud, xyz, options, name, [&] { return "vertex " + std::to_string(i); });
         }
       }
@@ -661,7 +669,7 @@ void read_ply_binary(std::string_view text, const PlyHeader& h, const std::strin
         if (p.is_list) {
           const std::size_t cs = static_cast<std::size_t>(scalar_size(p.count_type));
           if (end - pos < cs) throw truncated(i);
-          const std::int64_t n = load_count(data + pos, p.count_type);
+          const std::int64_t n = load_count(data + pos, p.count_type, order);
           if (n < 0)
             throw InputError(name, quoted(e.name) + " " + std::to_string(i) + ": list '" + p.name +
                                        "' has a negative length (" + std::to_string(n) + ")");
@@ -673,7 +681,7 @@ void read_ply_binary(std::string_view text, const PlyHeader& h, const std::strin
           if (end - pos < item) throw truncated(i);
           if (capture)
             for (int a = 0; a < 3; ++a)
-              if (pi == capture[a]) xyz[a] = load_scalar(data + pos, p.type);
+              if (pi == capture[a]) xyz[a] = load_scalar(data + pos, p.type, order);
           pos += item;
         }
       }
@@ -952,8 +960,9 @@ void read_pcd_ascii(std::string_view text, const PcdHeader& h, const std::string
           if (fi == h.xyz_field[a]) xyz[a] = v;
       }
     }
-    add_point(cloud, xyz, options, name,
-              [&] { return line_prefix(ln) + "point " + std::to_string(i); });
+    add_point(
+        cloud, xyz, options, name, [&] { return line_prefix(ln) + "point " + std::to_string(i); },
+        true);
     ++i;
   }
   if (i != h.points)
@@ -990,7 +999,8 @@ void read_pcd_binary(std::string_view text, const PcdHeader& h, const std::strin
     const double xyz[3] = {load_scalar(rec + offset[0], type[0]),
                            load_scalar(rec + offset[1], type[1]),
                            load_scalar(rec + offset[2], type[2])};
-    add_point(cloud, xyz, options, name, [&] { return "point " + std::to_string(i); });
+    add_point(
+        cloud, xyz, options, name, [&] { return "point " + std::to_string(i); }, true);
   }
 }
 

@@ -258,8 +258,8 @@ TEST(BadInput, PlyMalformedHeader) {
   EXPECT_THAT(ply_error("PLY\nformat ascii 1.0\n"), HasSubstr("bad.ply: line 1: not a PLY file"));
   EXPECT_THAT(ply_error("ply\nformat ascii 2.0\nend_header\n"),
               HasSubstr("line 2: unsupported PLY version '2.0'"));
-  EXPECT_THAT(ply_error("ply\nformat binary_big_endian 1.0\nend_header\n"),
-              HasSubstr("line 2: format binary_big_endian is not supported"));
+  EXPECT_THAT(ply_error("ply\nformat binary_middle_endian 1.0\nend_header\n"),
+              HasSubstr("line 2: unknown format 'binary_middle_endian'"));
   EXPECT_THAT(ply_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"),
               HasSubstr("no 'end_header' line (file ends at line 4)"));
   EXPECT_THAT(ply_error("ply\nformat ascii 1.0\nelement vertex -3\nend_header\n"),

@@ -1,16 +1,18 @@
 // Point clouds: a plain value type and readers/writers for PLY, PCD v0.7 and .xyz text
 // (docs/design.md "Command line": metres, world frame). Formats in detail: docs/io.md.
 //
-// Reading: PLY (ascii, binary_little_endian; any scalar properties and list properties, in any
-// element, are skipped correctly; the "vertex" element must have float or double x, y, z),
-// PCD v0.7 (DATA ascii or binary; FIELDS/SIZE/TYPE/COUNT in general; x, y, z of TYPE F), and
-// .xyz (one "x y z [more columns]" per line, '#' comments and blank lines allowed).
-// Writing: PLY (binary little-endian or ascii), PCD (binary or ascii), .xyz; float or double.
-// The format is chosen by the file extension, case-insensitively (.ply, .pcd, .xyz).
+// Reading: PLY (ascii, binary_little_endian, binary_big_endian; any scalar properties and list
+// properties, in any element, are skipped correctly; the "vertex" element must have float or double
+// x, y, z), PCD v0.7 (DATA ascii or binary; FIELDS/SIZE/TYPE/COUNT in general; x, y, z of TYPE F),
+// and .xyz (one "x y z [more columns]" per line, '#' comments and blank lines allowed). Writing:
+// PLY (binary little-endian or ascii), PCD (binary or ascii), .xyz; float or double. The format is
+// chosen by the file extension, case-insensitively (.ply, .pcd, .xyz).
 //
 // Every malformed input throws ugrasp::InputError whose message names the file and the line,
 // header field, or point index: missing or unreadable file, malformed header, truncated body,
 // counts that do not match the data, NaN/Inf coordinates, unknown property types, no x/y/z.
+// The one exception: PCD points with x, y and z all NaN are skipped and counted
+// (PointCloud::skipped_nan_points), as depth cameras write them for missing depth.
 //
 // Thread-safety: all functions are reentrant; they share no state. Writers write atomically
 // (ugrasp::io::write_file_atomically): a failed write never leaves a partial file.
@@ -34,6 +36,10 @@ struct PointCloud {
   /// comment ugrasp writes, or a PCL-style "camera" element's view_px/py/pz). Its translation
   /// is the viewpoint that the visibility test uses.
   std::optional<Pose> viewpoint;
+  /// Points of a PCD file whose x, y and z were all NaN, left out by the reader: the pixels
+  /// without depth of an organised cloud (WIDTH x HEIGHT) from a depth camera. A point with
+  /// only some coordinates NaN, or any NaN in PLY or .xyz, is an error instead.
+  std::size_t skipped_nan_points = 0;
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
