@@ -23,6 +23,7 @@
 #include <memory>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "command.hpp"
 #include "ugrasp/core/error.hpp"
@@ -61,6 +62,27 @@ class ProgressBar {
  private:
   bool enabled_;
 };
+
+// A cloud far larger than the object is most often in the wrong unit (millimetres) or holds the
+// whole scene: warn before the estimate, without refusing (the fit test after it decides).
+void warn_on_implausible_extent(const std::vector<Vec3>& points, const AnyShape& shape,
+                                const std::string& cloud_name) {
+  constexpr double kMaxDiameters = 10.0;
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double extent = (hi - lo).norm();  // the diagonal of the cloud's bounding box
+  const double diameter =
+      2.0 * std::visit([](const auto& s) { return double(s.bounding_radius()); }, shape);
+  if (extent > kMaxDiameters * diameter)
+    std::fprintf(stderr,
+                 "ugrasp estimate: warning: the cloud's extent in %s (%.4g m) is more than %g "
+                 "times the object's bounding diameter (%.4g m): is it in millimetres, or does "
+                 "it hold more than the object?\n",
+                 cloud_name.c_str(), extent, kMaxDiameters, diameter);
+}
 
 int run_estimate(const EstimateArgs& a) {
   const double t_start = estimate::monotonic_seconds();
@@ -105,6 +127,9 @@ int run_estimate(const EstimateArgs& a) {
   opt.series.fold_continuous_symmetry = !a.no_fold;
   if (!a.output.empty() && a.output == a.ply)
     throw InputError("--ply", "must differ from the -o file");
+  // Both outputs are checked before the estimate: a bad -o must not leave the --ply file behind.
+  io::check_output_path(a.output.empty() || a.output == "-" ? "" : a.output);
+  if (!a.ply.empty()) io::check_output_path(a.ply);
 
   // 2. Inputs.
   if (!a.scene.empty()) {
@@ -115,6 +140,12 @@ int run_estimate(const EstimateArgs& a) {
   }
   const AnyShape shape = io::load_shape(a.shape, "--shape");
   const PointCloud cloud = io::read_point_cloud(a.cloud);
+  if (cloud.skipped_nan_points > 0)
+    std::fprintf(stderr,
+                 "ugrasp estimate: warning: %s: skipped %zu of %zu points with x, y and z all "
+                 "NaN (no depth in an organised cloud)\n",
+                 a.cloud.c_str(), cloud.skipped_nan_points,
+                 cloud.skipped_nan_points + cloud.points.size());
   Vec3 viewpoint;
   std::string viewpoint_source = "--viewpoint";
   if (!a.viewpoint.empty()) {
@@ -127,6 +158,7 @@ int run_estimate(const EstimateArgs& a) {
                                         a.cloud + " records no viewpoint)");
   }
   estimate::validate_estimate_input(cloud.points, viewpoint, opt, a.cloud);
+  warn_on_implausible_extent(cloud.points, shape, a.cloud);
 
   // 3. Estimate.
   ProgressBar bar;

@@ -78,7 +78,7 @@ std::vector<plan::GraspTarget> read_grasps(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
     throw InputError(path, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("format") || j["format"] != "ugrasp.grasps/1")

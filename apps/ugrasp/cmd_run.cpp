@@ -95,9 +95,10 @@ std::map<std::string, std::vector<std::string>> read_config(const std::string& p
   }
   if (!root.IsMap()) throw InputError(path, "expected a mapping of stage: {option: value}");
   for (const auto& kv : root) {
-    const std::string stage = kv.first.as<std::string>();
     const int line = kv.first.Mark().line + 1;
     const std::string at = path + ": line " + std::to_string(line);
+    if (!kv.first.IsScalar()) throw InputError(at, "a key must be a stage name, not a list or map");
+    const std::string stage = kv.first.as<std::string>();
     if (stage == "format") {
       if (kv.second.as<std::string>("") != "ugrasp.run_config/1")
         throw InputError(at, "format: expected ugrasp.run_config/1");
@@ -115,6 +116,9 @@ std::map<std::string, std::vector<std::string>> read_config(const std::string& p
     cmd->setup(probe);
     auto& args = extra[stage];
     for (const auto& opt : kv.second) {
+      if (!opt.first.IsScalar())
+        throw InputError(path + ": line " + std::to_string(opt.first.Mark().line + 1),
+                         stage + ": an option name must be a word, not a list or map");
       const std::string key = opt.first.as<std::string>();
       const std::string where =
           path + ": line " + std::to_string(opt.first.Mark().line + 1) + ": " + stage + "." + key;
@@ -358,6 +362,9 @@ int run_all(RunArgs a) {
                      "camera: missing (no stereo pair to make a cloud from; give --cloud FILE)");
   if (!a.cloud.empty() && !fs::is_regular_file(a.cloud))
     throw InputError(a.cloud, "--cloud: cannot read: missing");
+  // Read once here so that a malformed cloud is named as the user gave it, not as the staged
+  // copy (cloud.ply) that the estimate stage reads.
+  if (!a.cloud.empty()) io::read_point_cloud(a.cloud);
   if (!a.seed.empty()) io::parse_count(a.seed, 0, UINT32_MAX, "--seed");
   if (!a.threads.empty()) io::parse_count(a.threads, 0, 1024, "--threads");
   auto extra = read_config(a.config);

@@ -389,7 +389,7 @@ EvalRun read_run(const std::string& dir) {
   ordered_json j;
   try {
     j = ordered_json::parse(io::read_text_file(file));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
     throw InputError(file, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object() || j.value("format", std::string()) != "ugrasp.eval_rows/1")

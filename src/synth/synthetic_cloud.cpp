@@ -133,7 +133,7 @@ SyntheticTruth read_truth_file(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
   auto field = [&](const nlohmann::json& obj, const char* key) -> const nlohmann::json& {
