@@ -36,9 +36,9 @@ include(UgraspComponents)
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/ugrasp/version.hpp @ONLY)
 
 # Library components, one per pipeline stage (see docs/architecture.md).
-ugrasp_add_component(core)
-ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl assimp::assimp Qhull::qhull_r)
-ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json PRIVATE_DEPS yaml-cpp)
+ugrasp_add_component(core PUBLIC_DEPS Eigen3::Eigen Threads::Threads)
+ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl Qhull::qhull_r)
+ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json PRIVATE_DEPS yaml-cpp assimp::assimp)
 ugrasp_add_component(synth DEPS shape io)
 ugrasp_add_component(estimate DEPS shape PRIVATE_DEPS nlohmann_json::nlohmann_json)
 ugrasp_add_component(robot DEPS core PRIVATE_DEPS yaml-cpp)

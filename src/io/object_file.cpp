@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/io/output_file.hpp"
 
 namespace ugrasp::io {
@@ -167,7 +168,7 @@ class ObjectReader {
              "names '" + mesh_path.string() + "', which " +
                  (fs::exists(mesh_path, ec) ? "is not a regular file" : "does not exist"));
       try {
-        return TriangleMesh::from_file(mesh_path.string(), scale);
+        return read_triangle_mesh(mesh_path.string(), scale);
       } catch (const InputError& e) {
         fail(s["file"], "shape.file", std::string("cannot be used: ") + e.what());
       } catch (const std::invalid_argument& e) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/io/object_file.hpp"
 #include "ugrasp/io/parse.hpp"
 
@@ -66,7 +67,7 @@ AnyShape load_mesh(const std::string& args, const std::string& where) {
                                 (std::filesystem::exists(file, ec) ? "is not a regular file"
                                                                    : "does not exist"));
   try {
-    return TriangleMesh::from_file(file, scale);
+    return read_triangle_mesh(file, scale);
   } catch (const InputError& e) {
     throw InputError(where, e.what());
   } catch (const std::invalid_argument& e) {

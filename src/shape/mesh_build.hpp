@@ -1,4 +1,4 @@
-// Private: mesh construction shared by the TriangleMesh constructor and the file loader.
+// Private: mesh construction shared by the TriangleMesh constructor, scaled() and convex_hull().
 #pragma once
 
 #include <memory>

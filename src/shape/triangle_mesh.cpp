@@ -326,8 +326,14 @@ std::string MeshReport::summary() const {
 }
 
 TriangleMesh::TriangleMesh(std::vector<Vec3> vertices, std::vector<Triangle> triangles,
-                           std::string source, const MeshOptions& options)
-    : data_(detail::build_mesh(std::move(vertices), std::move(triangles), source, options)) {}
+                           std::string source, const MeshOptions& options, double source_scale) {
+  if (!(source_scale > 0.0) || !std::isfinite(source_scale))
+    throw std::invalid_argument("mesh scale must be positive and finite (got " +
+                                std::to_string(source_scale) + ")");
+  auto data = detail::build_mesh(std::move(vertices), std::move(triangles), source, options);
+  detail::set_mesh_scale(*data, source_scale);
+  data_ = std::move(data);
+}
 
 SurfacePoint TriangleMesh::sample_surface(Rng& rng) const {
   const auto& cdf = data_->area_cdf;

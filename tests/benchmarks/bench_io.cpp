@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ugrasp/core/random.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/io/point_cloud.hpp"
 #include "ugrasp/shape/box.hpp"
 #include "ugrasp/shape/triangle_mesh.hpp"
@@ -95,7 +96,7 @@ void BM_SynthBox20(benchmark::State& state) {
 BENCHMARK(BM_SynthBox20)->Unit(benchmark::kMicrosecond);
 
 void synth_horse(benchmark::State& state, bool occlusion) {
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   std::uint64_t seed = 1;
   for (auto _ : state) {
     synth::SynthOptions o = paper_options(seed++);

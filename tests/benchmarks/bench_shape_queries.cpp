@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "shape/mesh_fixtures.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/shape/any_shape.hpp"
 
 using namespace ugrasp;
@@ -82,20 +83,20 @@ const Box& box() {
   return b;
 }
 const TriangleMesh& horse() {  // the project's horse (data/objects), 152 triangles, 7 cm long
-  static const TriangleMesh m = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  static const TriangleMesh m = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   return m;
 }
 const TriangleMesh& horse_outer() {  // the same with MeshOptions::outer_grid_levels = 2
   static const TriangleMesh m = [] {
     MeshOptions o;
     o.outer_grid_levels = 2;
-    return TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj", 1.0, o);
+    return io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj", 1.0, o);
   }();
   return m;
 }
 const TriangleMesh& duck() {  // Debian assimp-testmodels' COLLADA duck, 4212 triangles, ~8 cm
   static const TriangleMesh m =
-      TriangleMesh::from_file(test::kAssimpModels + "/Collada/duck.dae", 0.05);
+      io::read_triangle_mesh(test::kAssimpModels + "/Collada/duck.dae", 0.05);
   return m;
 }
 const TriangleMesh& icosphere5120() {  // convex, 5120 triangles, radius 4 cm

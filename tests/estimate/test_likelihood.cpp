@@ -8,6 +8,7 @@
 
 #include "estimate_test_util.hpp"
 #include "ugrasp/estimate/likelihood.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/shape/box.hpp"
 #include "ugrasp/shape/cylinder.hpp"
 #include "ugrasp/shape/sphere.hpp"
@@ -196,7 +197,7 @@ TEST(Likelihood, TrimmingIgnoresAnInjectedOutlier) {
 // bit-identical to querying every point, for every noise model, near and far from the truth,
 // with outliers, and for clouds where points are found = false (viewpoint inside the box).
 TEST(Likelihood, BoundedMeshEvaluationIsBitIdentical) {
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   const PlainMesh plain{horse};
   static_assert(kCostlyQueries<TriangleMesh> && !kCostlyQueries<PlainMesh>);
   std::size_t queries = 0, terms_total = 0;

@@ -11,6 +11,7 @@
 
 #include "grasp/grasp_test_util.hpp"
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/plan/reach_cost.hpp"
 #include "ugrasp/robot/ik.hpp"
 #include "ugrasp/shape/fcl_geometry.hpp"
@@ -131,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(BoxCylinderSphere, ReachCostShapes, ::testing::Values(0
 TEST(ReachCost, MeshUsesItsConvexHullAndMatchesBruteForce) {
   // The horse (not convex): the cost's distances are to its convex hull (a lower bound).
   const TriangleMesh mesh =
-      TriangleMesh::from_file(std::string(UGRASP_DATA_DIR) + "/objects/horse.obj");
+      io::read_triangle_mesh(std::string(UGRASP_DATA_DIR) + "/objects/horse.obj");
   std::vector<Pose> poses;
   std::vector<double> w;
   hypotheses(10, 3, poses, w);

@@ -3,6 +3,7 @@
 // breaks the build here, not in a later stage.
 #include <gtest/gtest.h>
 
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/shape/any_shape.hpp"
 
 namespace ugrasp {
@@ -26,7 +27,7 @@ using namespace ugrasp;
 TEST(ShapeConcept, EveryAlternativeAnswersThroughAnyShape) {
   // Through std::visit, each alternative gives finite answers on its own surface.
   const std::vector<AnyShape> shapes{Sphere(0.02), Cylinder(0.014, 0.1), Box(0.055, 0.035, 0.085),
-                                     TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj")};
+                                     io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj")};
   Rng rng(1);
   for (const AnyShape& shape : shapes) {
     std::visit(

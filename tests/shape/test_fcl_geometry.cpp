@@ -9,6 +9,7 @@
 #include <fcl/narrowphase/distance.h>
 
 #include "shape/mesh_fixtures.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/shape/fcl_geometry.hpp"
 
 using namespace ugrasp;
@@ -69,19 +70,18 @@ TEST(FclGeometry, PrimitiveTypesAndDistances) {
 TEST(FclGeometry, MeshDistancesMatchOurClosestPoint) {
   // The distance value FCL computes between a mesh and a primitive is right (docs/design.md
   // "Dependencies").
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   const FclGeometry g = fcl_geometry(AnyShape(horse));
   EXPECT_EQ(g->getNodeType(), fcl::BV_OBBRSS);
   check_point_distances(horse, g, 1e-7, 4);
-  const TriangleMesh duck =
-      TriangleMesh::from_file(test::kAssimpModels + "/Collada/duck.dae", 0.05);
+  const TriangleMesh duck = io::read_triangle_mesh(test::kAssimpModels + "/Collada/duck.dae", 0.05);
   check_point_distances(duck, fcl_geometry(duck), 1e-7, 5);
 }
 
 TEST(FclGeometry, MeshMeshNearestPointsMatchOurClosestPoint) {
   // A point as a tiny triangle mesh: the mesh-mesh nearest point on the horse is our closest
   // point (to the probe's size), in the world frame, under arbitrary poses.
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   const FclGeometry g = fcl_triangle_model(AnyShape(horse));
   const double e = 1e-7;
   const TriangleMesh probe({{0, 0, 0}, {e, 0, 0}, {0, e, 0}}, {{0, 1, 2}});
@@ -121,7 +121,7 @@ TEST(FclGeometry, TessellatedPrimitivesAreCloseToTheTrueSurface) {
 }
 
 TEST(FclGeometry, ConvexHullIsClosedContainsTheMeshAndMatchesFcl) {
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   const TriangleMesh hull = horse.convex_hull();
   EXPECT_TRUE(hull.report().closed()) << hull.report().summary();
   EXPECT_GT(hull.volume(), horse.volume());
@@ -130,7 +130,7 @@ TEST(FclGeometry, ConvexHullIsClosedContainsTheMeshAndMatchesFcl) {
     for (std::size_t i = 0; i < hull.num_triangles(); ++i)
       EXPECT_LE(hull.face_normals()[i].dot(p - hull.vertices()[hull.triangles()[i][0]]), 1e-12);
   // The unit cube's hull is itself.
-  const TriangleMesh cube = TriangleMesh::from_file(test::kAssimpModels + "/OBJ/box.obj");
+  const TriangleMesh cube = io::read_triangle_mesh(test::kAssimpModels + "/OBJ/box.obj");
   const TriangleMesh cube_hull = cube.convex_hull();
   EXPECT_EQ(cube_hull.vertices().size(), 8u);
   EXPECT_NEAR(cube_hull.volume(), 1.0, 1e-12);

@@ -1,12 +1,10 @@
 // TriangleMesh: exact queries against brute force over all triangles, construction (welding,
-// cleaning, orientation), sampling, real meshes from Debian packages, and bad input.
+// cleaning, orientation), sampling, and bad input (mesh files: tests/io/test_mesh_file.cpp).
 #include <gtest/gtest.h>
-
-#include <filesystem>
-#include <fstream>
 
 #include "shape/mesh_fixtures.hpp"
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/shape/any_shape.hpp"
 
 using namespace ugrasp;
@@ -90,12 +88,6 @@ std::string error_of(const std::function<void()>& f) {
   return "no throw";
 }
 
-std::string temp_file(const std::string& name, const std::string& contents) {
-  const std::string path = ::testing::TempDir() + "/ugrasp_shape_" + name;
-  std::ofstream(path, std::ios::binary) << contents;
-  return path;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -109,7 +101,7 @@ TEST(MeshQueries, BumpyBlobMatchesBruteForce) {
 }
 
 TEST(MeshQueries, ProjectHorseMatchesBruteForce) {
-  const TriangleMesh m = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh m = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   ASSERT_EQ(m.num_triangles(), 152u);
   check_against_brute_force(m, 4000, 7);
 }
@@ -125,13 +117,13 @@ TEST(MeshQueries, RealMeshesMatchBruteForce) {
   for (const std::string& path : {kAssimpModels + "/Collada/duck.dae", kOpenCvBunny,
                                   kAssimpModels + "/STL/Spider_binary.stl"}) {
     SCOPED_TRACE(path);
-    check_against_brute_force(TriangleMesh::from_file(path), 1000, 3);
+    check_against_brute_force(io::read_triangle_mesh(path), 1000, 3);
   }
 }
 
 TEST(MeshQueries, QueriesOnTheSurfaceAndFarAway) {
   // On vertices, edge midpoints and face centroids the distance is 0; far away it is exact too.
-  const TriangleMesh m = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh m = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   const auto& v = m.vertices();
   Rng rng(11);
   for (std::size_t i = 0; i < m.num_triangles(); ++i) {
@@ -174,8 +166,8 @@ TEST(MeshQueries, CandidateGridAndTreeAgreeWithBruteForce) {
   // Small meshes answer most queries near the surface from the candidate grid; without it, from
   // the tree alone. Both are exact.
   for (const TriangleMesh& base :
-       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj"), blob(10, 9, 0.03, 0.25),
-        TriangleMesh::from_file(test::kAssimpModels + "/OBJ/box.obj", 0.05)}) {
+       {io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj"), blob(10, 9, 0.03, 0.25),
+        io::read_triangle_mesh(test::kAssimpModels + "/OBJ/box.obj", 0.05)}) {
     MeshOptions tree_only;
     tree_only.candidate_grid = false;
     const TriangleMesh tree(base.vertices(), base.triangles(), "tree", tree_only);
@@ -206,7 +198,7 @@ TEST(MeshQueries, OuterGridLevelsAnswerFarQueriesExactly) {
   outer.outer_grid_levels = 2;
   const TriangleMesh blob_mesh = blob(10, 9, 0.03, 0.25);
   for (const TriangleMesh& m :
-       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj", 1.0, outer),
+       {io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj", 1.0, outer),
         TriangleMesh(blob_mesh.vertices(), blob_mesh.triangles(), "blob", outer)}) {
     SCOPED_TRACE(m.source());
     Rng rng(21);
@@ -281,7 +273,7 @@ TEST(MeshQueries, AvxAndSseLanesGiveTheSameBits) {
   // same order, so the same point, normal and triangle, tree and grid alike.
   Rng rng(9);
   for (const TriangleMesh& base :
-       {TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj"), icosphere(3, 0.04)}) {
+       {io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj"), icosphere(3, 0.04)}) {
     MeshOptions narrow;
     narrow.wide_simd = false;
     const TriangleMesh sse(base.vertices(), base.triangles(), "", narrow);
@@ -511,93 +503,4 @@ TEST(MeshSampling, UniformWithinATriangle) {
   EXPECT_NEAR(mean.x(), 2.0 / 3.0, 4 * std::sqrt(2.0 / 9.0 / n));  // Var(x) = 2/9 for this one
   EXPECT_NEAR(mean.y(), 1.0 / 3.0, 4 * std::sqrt(1.0 / 18.0 / n));
   EXPECT_EQ(mean.z(), 0.0);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Real meshes nobody here made (Debian's assimp-testmodels and opencv-doc)
-
-TEST(MeshFiles, UnitCubes) {
-  for (const std::string f : {"/OBJ/box.obj", "/PLY/cube.ply", "/OFF/Cube.off"}) {
-    SCOPED_TRACE(f);
-    const TriangleMesh m = TriangleMesh::from_file(kAssimpModels + f);
-    EXPECT_EQ(m.num_triangles(), 12u);
-    EXPECT_EQ(m.vertices().size(), 8u);
-    EXPECT_TRUE(m.report().closed());
-    EXPECT_EQ(m.report().patches, 1u);
-    EXPECT_EQ(m.report().degenerate_triangles, 0u);
-    const Vec3 size = m.bounding_box().sizes();
-    EXPECT_NEAR(m.area(), 6 * size.x() * size.x(), 1e-6);
-    EXPECT_NEAR(m.volume(), size.prod(), 1e-6);  // outward after orientation
-    EXPECT_GT(m.volume(), 0.0);
-    EXPECT_EQ(describe(AnyShape(m)), "mesh:" + kAssimpModels + f);
-  }
-  const TriangleMesh box = TriangleMesh::from_file(kAssimpModels + "/OBJ/box.obj");
-  EXPECT_TRUE(box.bounding_box().sizes().isApprox(Vec3(1, 1, 1)));
-}
-
-TEST(MeshFiles, DuckIsClosedAndScales) {
-  const std::string path = kAssimpModels + "/Collada/duck.dae";
-  const TriangleMesh duck = TriangleMesh::from_file(path);
-  EXPECT_EQ(duck.num_triangles(), 4212u);
-  EXPECT_TRUE(duck.report().closed()) << duck.report().summary();
-  EXPECT_EQ(duck.report().patches, 1u);
-  EXPECT_GT(duck.volume(), 0.0);
-  const TriangleMesh small = TriangleMesh::from_file(path, 0.001);
-  EXPECT_NEAR(small.area(), duck.area() * 1e-6, duck.area() * 1e-15);
-  EXPECT_NEAR(small.bounding_radius(), duck.bounding_radius() * 1e-3, 1e-12);
-  EXPECT_EQ(small.scale(), 0.001);
-  EXPECT_EQ(describe(AnyShape(small)), "mesh:" + path + ",0.001");
-}
-
-TEST(MeshFiles, OpenMeshes) {
-  const TriangleMesh spider = TriangleMesh::from_file(kAssimpModels + "/STL/Spider_binary.stl");
-  EXPECT_EQ(spider.report().input_triangles, 1368u);
-  EXPECT_FALSE(spider.report().closed());
-  EXPECT_GT(spider.report().patches, 10u);  // 18 parts (docs/design.md "Dependencies")
-  const TriangleMesh wuson = TriangleMesh::from_file(kAssimpModels + "/OFF/Wuson.off");
-  EXPECT_EQ(wuson.report().input_triangles, 3732u);
-  EXPECT_EQ(wuson.report().input_vertices, 3205u);
-  const TriangleMesh bunny = TriangleMesh::from_file(kOpenCvBunny);
-  EXPECT_EQ(bunny.report().input_triangles, 3851u);
-  EXPECT_EQ(bunny.report().input_vertices, 1889u);
-  EXPECT_FALSE(bunny.report().closed());
-  EXPECT_GT(bunny.report().boundary_edges, 0u);
-  // The Stanford bunny is ~15 cm long in this file (metres).
-  EXPECT_NEAR(bunny.bounding_box().sizes().maxCoeff(), 0.155, 0.01);
-  // Mostly outward after orientation: the enclosed volume is positive.
-  EXPECT_GT(bunny.volume(), 0.0);
-  for (const TriangleMesh* m : {&spider, &wuson, &bunny}) {
-    EXPECT_GT(m->area(), 0.0);
-    EXPECT_EQ(m->report().triangles + m->report().degenerate_triangles,
-              m->report().input_triangles);
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Bad files: InputError naming the file
-
-TEST(MeshFiles, BadFilesThrowNamingTheFile) {
-  auto expect_input_error = [](const std::string& path, const std::string& what) {
-    try {
-      TriangleMesh::from_file(path);
-      ADD_FAILURE() << path << " loaded";
-    } catch (const InputError& e) {
-      const std::string m = e.what();
-      EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
-      EXPECT_NE(m.find(what), std::string::npos) << m;
-    }
-  };
-  expect_input_error("/nonexistent/horse.stl", "not found");
-  expect_input_error(temp_file("empty.stl", ""), "empty");
-  expect_input_error(::testing::TempDir(), "not a regular file");
-  expect_input_error(temp_file("lines.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n"),
-                     "no triangles");
-  expect_input_error(temp_file("points.ply",
-                               "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
-                               "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n"),
-                     "no");
-  expect_input_error(temp_file("garbage.stl", "this is not a mesh at all\n"), "");
-  expect_input_error(temp_file("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n"), "non-finite");
-  EXPECT_THROW(TriangleMesh::from_file(kAssimpModels + "/OBJ/box.obj", -1.0),
-               std::invalid_argument);
 }

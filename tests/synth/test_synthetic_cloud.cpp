@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/io_test_util.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/io/output_file.hpp"
 #include "ugrasp/shape/box.hpp"
 #include "ugrasp/shape/cylinder.hpp"
@@ -88,7 +89,7 @@ TEST(SyntheticCloud, NoiseFreePointsLieOnTheVisibleSurfaceOfEveryShape) {
                             1e-15);
   expect_on_visible_surface(Sphere(0.02), make_synthetic_cloud(Sphere(0.02), kPose, kViewpoint, o),
                             1e-15);
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   expect_on_visible_surface(horse, make_synthetic_cloud(horse, kPose, kViewpoint, o), 1e-15);
 }
 
@@ -315,7 +316,7 @@ TEST(SyntheticCloud, MeshOcclusionIsExact) {
 }
 
 TEST(SyntheticCloud, DeterministicWithSeed) {
-  const TriangleMesh horse = TriangleMesh::from_file(UGRASP_DATA_DIR "/objects/horse.obj");
+  const TriangleMesh horse = io::read_triangle_mesh(UGRASP_DATA_DIR "/objects/horse.obj");
   SynthOptions o;
   o.points = 25;
   o.outlier_fraction = 0.2;

@@ -58,8 +58,8 @@ struct ObjectModel {
   TextureHints texture;
 };
 
-/// Reads and validates an object file. Mesh files are loaded (TriangleMesh::from_file) relative
-/// to the YAML's directory.
+/// Reads and validates an object file. Mesh files are loaded (read_triangle_mesh, io/mesh_file.hpp)
+/// relative to the YAML's directory.
 ObjectModel load_object_file(const std::string& path);
 
 }  // namespace ugrasp::io

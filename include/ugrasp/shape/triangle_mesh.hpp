@@ -1,7 +1,7 @@
 // TriangleMesh: a shape model given by triangles (docs/design.md "Object frames": the file's frame
 // times `scale`), with exact, sublinear closest and closest-visible point queries.
 //
-// Building a mesh (constructor or from_file):
+// Building a mesh (constructor, or io::read_triangle_mesh for mesh files, io/mesh_file.hpp):
 //  - vertices are welded by position (exactly equal coordinates by default, or within
 //    MeshOptions::weld_tolerance), and unreferenced vertices are dropped;
 //  - degenerate triangles (a repeated vertex after welding, or zero area up to
@@ -102,16 +102,11 @@ class TriangleMesh {
   using Triangle = std::array<std::int32_t, 3>;
 
   /// Builds (welds, cleans, orients, indexes) a mesh. `source` names it in error messages
-  /// (the file path for from_file). Throws InputError (see the file comment).
+  /// (the file path for io::read_triangle_mesh). `source_scale` is the factor the caller
+  /// already applied to the source's coordinates, reported by scale() (> 0, finite; otherwise
+  /// std::invalid_argument naming "scale"). Throws InputError (see the file comment).
   TriangleMesh(std::vector<Vec3> vertices, std::vector<Triangle> triangles, std::string source = "",
-               const MeshOptions& options = {});
-
-  /// Loads any format assimp reads (STL, OBJ, PLY, OFF, DAE, 3DS, ...), node transforms applied,
-  /// all meshes of the file merged, coordinates multiplied by `scale`. Throws InputError(path, ...)
-  /// for a missing, unreadable or empty file, a file assimp cannot parse or one without
-  /// triangles; std::invalid_argument for a scale that is not positive and finite.
-  static TriangleMesh from_file(const std::string& path, double scale = 1.0,
-                                const MeshOptions& options = {});
+               const MeshOptions& options = {}, double source_scale = 1.0);
 
   // --- the Shape concept ---------------------------------------------------------------------
   SurfacePoint closest(const Vec3& q) const { return closest_hit(q).surface; }

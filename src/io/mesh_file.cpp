@@ -1,4 +1,4 @@
-// TriangleMesh::from_file: any mesh format assimp reads.
+// io::read_triangle_mesh: any mesh format assimp reads (include/ugrasp/io/mesh_file.hpp).
 //
 // Only aiProcess_Triangulate and aiProcess_ValidateDataStructure are asked of assimp: no
 // aiProcess_GenNormals (it splits shared vertices, docs/design.md "Dependencies") and no
@@ -15,11 +15,10 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "mesh_build.hpp"
 #include "ugrasp/core/error.hpp"
-#include "ugrasp/shape/triangle_mesh.hpp"
+#include "ugrasp/io/mesh_file.hpp"
 
-namespace ugrasp {
+namespace ugrasp::io {
 
 namespace {
 
@@ -61,8 +60,7 @@ void collect(const aiScene* scene, const aiNode* node, const Eigen::Matrix4d& pa
 
 }  // namespace
 
-TriangleMesh TriangleMesh::from_file(const std::string& path, double scale,
-                                     const MeshOptions& options) {
+TriangleMesh read_triangle_mesh(const std::string& path, double scale, const MeshOptions& options) {
   if (!(scale > 0.0) || !std::isfinite(scale))
     throw std::invalid_argument("mesh scale must be positive and finite (got " +
                                 std::to_string(scale) + ")");
@@ -82,7 +80,7 @@ TriangleMesh TriangleMesh::from_file(const std::string& path, double scale,
   }
   if (scene->mNumMeshes == 0) throw InputError(path, "file contains no mesh");
   std::vector<Vec3> vertices;
-  std::vector<Triangle> triangles;
+  std::vector<TriangleMesh::Triangle> triangles;
   std::size_t non_triangles = 0;
   collect(scene, scene->mRootNode, Eigen::Matrix4d::Identity(), vertices, triangles, non_triangles,
           0);
@@ -92,9 +90,7 @@ TriangleMesh TriangleMesh::from_file(const std::string& path, double scale,
                   (non_triangles ? " (only " + std::to_string(non_triangles) + " points or lines)"
                                  : std::string()));
   for (Vec3& p : vertices) p *= scale;
-  auto data = detail::build_mesh(std::move(vertices), std::move(triangles), path, options);
-  detail::set_mesh_scale(*data, scale);
-  return TriangleMesh(std::move(data), Symmetry{});
+  return TriangleMesh(std::move(vertices), std::move(triangles), path, options, scale);
 }
 
-}  // namespace ugrasp
+}  // namespace ugrasp::io
