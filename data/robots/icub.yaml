@@ -261,9 +261,14 @@ hands:
       closed: closed_full
       finger_motors: *finger_motors
     palm:
-      # col_RightHandPalm.dae bounding box 78.8 x 67.0 x 29.8 mm (includes the wrist part),
-      # placed from the finger bases (x <= 0.02) and the palm surface (z = 0, palm faces +z).
-      - {name: palm, box: {center: [-0.0194, 0.0, -0.0149], size: [0.0788, 0.067, 0.0298]}}
+      # col_RightHandPalm.dae bounding box 78.8 x 67.0 x 29.7 mm (includes the wrist part),
+      # where icub-models @ dca8c618 places it (iCub_manual/robots/iCubGazeboV2_5_visuomanip/
+      # model.urdf): its vertices through the r_hand collision origin and the inverse of
+      # r_hand_dh_frame_fixed_joint (that frame is this palm frame: the URDF finger joints
+      # land within 1.6 mm of the iKin bases) span x -72.1..6.7, y -35.0..32.0, z -26.7..3.0 mm.
+      # The palm ends before the fingers' flexion axes (x = 14.5..17.8 mm), which it used to
+      # cover; its surface is 3 mm above z = 0.
+      - {name: palm, box: {center: [-0.0327, -0.0015, -0.01185], size: [0.0788, 0.067, 0.0297]}}
     fingers:
       thumb:
         base:
@@ -375,7 +380,8 @@ hands:
       closed: closed_full
       finger_motors: *finger_motors
     palm:
-      - {name: palm, box: {center: [-0.0194, 0.0, 0.0149], size: [0.0788, 0.067, 0.0298]}}
+      # The right palm box mirrored through the palm plane, like the finger bases.
+      - {name: palm, box: {center: [-0.0327, -0.0015, 0.01185], size: [0.0788, 0.067, 0.0297]}}
     fingers:
       thumb:
         base:

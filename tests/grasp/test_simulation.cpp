@@ -198,7 +198,9 @@ TEST(GraspSimulation, MeshObjectBodyInsideIsPenetration) {
   const Vec3 c =
       std::visit([](const auto& s) { return Vec3(s.bounding_box().center()); }, horse.shape);
   Pose palm(Quat::Identity(), object * c);
-  palm.translation -= Vec3(-0.0194, 0, -0.0149);  // palm box centre onto the horse's centre
+  // The palm box centre onto the horse's centre.
+  palm.translation -=
+      std::get<robot::Box>(right_hand().palm_collision()[0].geometry).pose.translation;
   EXPECT_EQ(sim.simulate(palm, object).failed, GraspTest::kPenetration);
   // Some top grasp of the horse runs to the end without throwing and reports contacts.
   int with_contacts = 0;

@@ -172,9 +172,13 @@ TEST(IcubHand, CollisionGeometry) {
   const Hand& h = icub().hand("right_hand");
   ASSERT_EQ(h.palm_collision().size(), 1u);
   const auto& palm = std::get<Box>(h.palm_collision()[0].geometry);
-  EXPECT_LT((palm.size - Vec3(0.0788, 0.067, 0.0298)).norm(), 1e-15);
-  // Palm surface at z = 0, back of the hand at -29.8 mm; fingers start at the box's +x face.
-  EXPECT_NEAR(palm.pose.translation.z() + 0.5 * palm.size.z(), 0.0, 1e-12);
+  EXPECT_LT((palm.size - Vec3(0.0788, 0.067, 0.0297)).norm(), 1e-15);
+  // col_RightHandPalm's bounds in the palm frame (data/robots/icub.yaml): palm surface 3 mm
+  // above z = 0, back of the hand at -26.7 mm, front face at x = 6.7 mm, before the fingers'
+  // flexion axes.
+  EXPECT_NEAR(palm.pose.translation.z() + 0.5 * palm.size.z(), 0.0030, 1e-12);
+  EXPECT_NEAR(palm.pose.translation.z() - 0.5 * palm.size.z(), -0.0267, 1e-12);
+  EXPECT_NEAR(palm.pose.translation.x() + 0.5 * palm.size.x(), 0.0067, 1e-12);
   Rng rng(9);
   for (int f = 0; f < h.num_fingers(); ++f) {
     const auto& chain = h.fingers()[f].chain;

@@ -1,0 +1,116 @@
+// What the simulated iCub hand grasps: the outcome table of docs/grasp.md ("What the iCub model
+// grasps, measured") and the geometry that explains the box's row.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+
+#include "grasp_test_util.hpp"
+
+namespace ugrasp::grasp {
+namespace {
+
+using test::right_hand;
+
+// The object pose of the other simulation tests (rotated, away from the origin).
+const Pose kObjectPose(Quat(Eigen::AngleAxisd(0.7, Vec3(0.2, -0.5, 1.0).normalized())),
+                       Vec3(-0.31, 0.12, 0.04));
+
+// Outcome counts (GraspTest order) over the sampled hand poses of docs/grasp.md's table:
+// default directions and rolls, standoffs 12, 20, 30 mm, lateral offsets -2..+2 cm.
+std::array<int, 5> outcome_counts(const AnyShape& shape, const SimulationOptions& so, int& poses) {
+  HandPoseOptions ho;
+  ho.standoffs = {0.012, 0.02, 0.03};
+  ho.lateral_offsets = {-0.02, -0.01, 0.0, 0.01, 0.02};
+  const GraspSimulator sim(right_hand(), shape, {}, so);
+  std::array<int, 5> n{};
+  const auto candidates = sample_hand_poses(shape, kObjectPose, *right_hand().grasp(), ho);
+  poses = int(candidates.size());
+  for (const auto& p : candidates) ++n[static_cast<int>(sim.simulate(p.palm, kObjectPose).failed)];
+  return n;
+}
+
+struct Row {
+  const char* name;
+  AnyShape shape;
+  std::array<int, 5> expected;  // none, penetration, no contact, timing, force closure
+  int poses;
+};
+
+void check_table(const std::vector<Row>& rows, const SimulationOptions& so) {
+  for (const auto& row : rows) {
+    SCOPED_TRACE(row.name);
+    int poses = 0;
+    const auto n = outcome_counts(row.shape, so, poses);
+    std::printf("| %s | %d | %d | %d | %d | %d |\n", row.name, n[0], n[1], n[4], n[3], poses);
+    EXPECT_EQ(poses, row.poses);
+    for (int t = 0; t < 5; ++t)
+      EXPECT_EQ(n[t], row.expected[t]) << to_string(static_cast<GraspTest>(t));
+  }
+}
+
+TEST(OutcomeTable, SampledPosesAtOnePoseSlow) {
+  // docs/grasp.md's table, measured with this test.
+  check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
+               {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 32, 336}, 600},
+               {"ball", Sphere(0.02), {56, 112, 0, 581, 91}, 840}},
+              {});
+}
+
+TEST(OutcomeTable, SampledPosesAtOnePoseStopWholeFingerSlow) {
+  SimulationOptions so;
+  so.stop_whole_finger = true;
+  check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
+               {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 48, 320}, 600},
+               {"ball", Sphere(0.02), {56, 112, 0, 581, 91}, 840}},
+              so);
+}
+
+TEST(OutcomeTable, PalmEndsBeforeTheFingerFlexionAxes) {
+  // The palm box (col_RightHandPalm's bounds in the palm frame) stops short of the fingers'
+  // first flexion axes, as the palm mesh does: a finger's proximal phalanx starts outside it.
+  const auto bodies = posed_hand(right_hand(), Pose(), right_hand().posture("pregrasp"));
+  double palm_front = -1.0;
+  for (const auto& b : bodies)
+    if (const auto* box = std::get_if<WorldBox>(&b.geometry))
+      palm_front = box->pose.translation.x() + 0.5 * box->size.x();
+  EXPECT_NEAR(palm_front, 0.0067, 1e-4);
+  int fingers = 0;
+  for (const auto& b : bodies)
+    if (b.name.ends_with("_proximal") && !b.name.starts_with("thumb")) {
+      const auto& c = std::get<WorldCapsule>(b.geometry);
+      EXPECT_GT(c.a.x() - c.radius, palm_front) << b.name;
+      ++fingers;
+    }
+  EXPECT_EQ(fingers, 4);
+}
+
+TEST(OutcomeTable, OnTheBoxTheThumbTouchesFarBeyondTheFingers) {
+  // Top grasp across the 35 mm side, palm 12 mm above the top face: the opposed thumb (86 mm
+  // long, standing out of the palm) meets the near face about 75 mm from the palm plane, the
+  // fingers meet the far top edge about 12 mm from it. The two sides' contacts are ~60 mm
+  // apart along the approach, far outside any friction cone: no force closure.
+  const AnyShape box = test::paper_box();
+  const GraspSimulator sim(right_hand(), box);
+  const Pose palm = test::hand_pose(box, -Vec3::UnitZ(), Vec3::UnitY(), 0.012, 0.0);
+  const GraspOutcome o = sim.simulate(palm, Pose());
+  EXPECT_EQ(o.failed, GraspTest::kForceClosure);
+  double thumb_depth = 0.0, finger_depth = 1.0;
+  for (const auto& c : o.contacts) {
+    const double depth = palm.inverse_apply(c.point).z();  // along the approach
+    if (c.finger == 0) {
+      EXPECT_LT(c.normal.y(), -0.99) << c.body;  // the near face
+      thumb_depth = std::max(thumb_depth, depth);
+    } else if (c.finger > 0) {
+      EXPECT_NEAR(c.point.y(), 0.0175, 1e-6) << c.body;  // on the far face's edge
+      finger_depth = std::min(finger_depth, depth);
+    }
+  }
+  std::printf("thumb contact %.1f mm, finger contacts from %.1f mm from the palm plane\n",
+              thumb_depth * 1000, finger_depth * 1000);
+  EXPECT_GT(thumb_depth, 0.07);
+  EXPECT_LT(finger_depth, 0.015);
+}
+
+}  // namespace
+}  // namespace ugrasp::grasp
