@@ -428,6 +428,15 @@ int run_all(RunArgs a) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary = summary_json(a, scene, stages, ".", total, pictures);
     io::write_file_atomically("summary.json", summary.dump(1) + "\n");
+  } catch (const InputError& e) {
+    fs::remove_all(tmp);
+    // A stage's option that the config set is named with the config file.
+    const std::string msg = e.what();
+    for (const auto& [stage, args] : extra)
+      for (const std::string& arg : args)
+        if (arg.rfind("--", 0) == 0 && msg.rfind(arg + ": ", 0) == 0)
+          throw InputError(a.config, stage + ": " + msg);
+    throw;
   } catch (...) {
     fs::remove_all(tmp);
     throw;

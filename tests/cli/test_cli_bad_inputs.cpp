@@ -723,7 +723,7 @@ TEST(CliBadInputs, RenderEvalRun) {
        {"seqkey_config.yaml"}},
       {"run: config with an out-of-range option",
        run(" --config " + put("range_config.yaml", "estimate: {sigma: -1}\n")),
-       {"--sigma"}},
+       {"range_config.yaml", "estimate: --sigma"}},
       {"run: config with a wrong format tag",
        run(" --config " + put("tag_config.yaml", "format: ugrasp.scene/1\n")),
        {"tag_config.yaml", "format"}},
