@@ -9,6 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "estimate_test_util.hpp"
 #include "ugrasp/io/point_cloud.hpp"
@@ -150,17 +152,24 @@ TEST_F(EstimateCli, WritesParticlesJsonAndPly) {
             particles.size() * (9 * (12 + 3) + 3 * (1 + 12)));
 }
 
-// Same seed: the same particles with 1 and 2 threads; the viewpoint read from the cloud file.
+// Same seed: the same particles.json with 1, 2 and 8 threads, byte for byte once the timing
+// and the thread count are left out; the viewpoint read from the cloud file.
 TEST_F(EstimateCli, ThreadCountDoesNotChangeTheResult) {
   const std::string common = box_args() + " --iterations 12 --seed 9";
-  ASSERT_EQ(run(common + " --threads 1 -o " + path("a.json")), 0) << err_;
-  ASSERT_EQ(run(common + " --threads 2 -o " + path("b.json")), 0) << err_;
-  std::ifstream a(path("a.json")), b(path("b.json"));
-  const auto ja = nlohmann::json::parse(a), jb = nlohmann::json::parse(b);
-  EXPECT_EQ(ja.at("parameters").at("viewpoint_source"), "cloud file");
-  EXPECT_EQ(ja.at("particles"), jb.at("particles"));
-  EXPECT_EQ(ja.at("mean"), jb.at("mean"));
-  EXPECT_EQ(ja.at("clusters"), jb.at("clusters"));
+  std::vector<std::string> texts;
+  for (const std::string threads : {"1", "2", "8"}) {
+    const std::string out = path("threads_" + threads + ".json");
+    ASSERT_EQ(run(common + " --threads " + threads + " -o " + out), 0) << err_;
+    std::ifstream in(out);
+    auto j = nlohmann::ordered_json::parse(in);
+    EXPECT_EQ(j.at("parameters").at("viewpoint_source"), "cloud file");
+    EXPECT_GT(j.at("particles").size(), 100u);
+    j.erase("timing");
+    j.at("parameters").erase("threads");
+    texts.push_back(j.dump(1));
+  }
+  EXPECT_EQ(texts[0], texts[1]);
+  EXPECT_EQ(texts[0], texts[2]);
 }
 
 TEST_F(EstimateCli, PrintsToStdoutWithoutOutputFile) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli/cli_run.hpp"
 #include "grasp_test_util.hpp"
@@ -56,11 +57,6 @@ CliRun grasp(const std::string& extra, const std::string& particles_file = parti
                                " --scene " + scene + " " + extra);
 }
 
-nlohmann::json without_timing(nlohmann::json j) {
-  j.erase("timing");
-  return j;
-}
-
 TEST(CliGrasp, WritesRankedGraspsWithCountsAndTheReduction) {
   const std::string out = path("grasps.json");
   const CliRun r = grasp("--threads 2 -o " + out);
@@ -100,15 +96,21 @@ TEST(CliGrasp, WritesRankedGraspsWithCountsAndTheReduction) {
   }
 }
 
+// The same grasps.json with 1, 2 and 8 threads, byte for byte once the timing and the thread
+// count are left out.
 TEST(CliGrasp, SameOutputForAnyThreadCount) {
-  const CliRun one = grasp("--threads 1"), two = grasp("--threads 2");
-  ASSERT_EQ(one.code, 0) << one.err;
-  ASSERT_EQ(two.code, 0) << two.err;
-  auto a = without_timing(nlohmann::json::parse(one.out));
-  auto b = without_timing(nlohmann::json::parse(two.out));
-  a["parameters"].erase("threads");
-  b["parameters"].erase("threads");
-  EXPECT_EQ(a, b);
+  std::vector<std::string> texts;
+  for (const std::string threads : {"1", "2", "8"}) {
+    const CliRun r = grasp("--threads " + threads);
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto j = nlohmann::ordered_json::parse(r.out);
+    EXPECT_GT(j["grasps"].size(), 0u);
+    j.erase("timing");
+    j["parameters"].erase("threads");
+    texts.push_back(j.dump(1));
+  }
+  EXPECT_EQ(texts[0], texts[1]);
+  EXPECT_EQ(texts[0], texts[2]);
 }
 
 TEST(CliGrasp, BestParticleModeScoresZeroOrOne) {

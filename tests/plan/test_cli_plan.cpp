@@ -154,24 +154,28 @@ TEST(CliPlan, PathStartsAtTheStartEndsAtTheGraspAndIsValidAtTenTimesTheResolutio
   EXPECT_GT(j["timing"]["cost_calls"].get<double>(), 0.0);
 }
 
-// Same inputs and seed, same path.json for any thread count (--threads spreads only the goals'
-// IK and the waypoints' distances); another seed gives another path, so the comparison can fail.
+// Same inputs and seed, the same path.json with 1, 2 and 8 threads, byte for byte once the
+// timing is left out (--threads spreads only the goals' IK and the waypoints' distances);
+// another seed gives another path, so the comparison can fail.
 TEST(CliPlan, SameSeedSamePathForAnyThreadCount) {
-  const CliRun a = plan_cli("--seed 7 --threads 1"), b = plan_cli("--seed 7 --threads 2"),
-               c = plan_cli("--seed 8 --threads 2");
-  ASSERT_EQ(a.code, 0) << a.err;
-  ASSERT_EQ(b.code, 0) << b.err;
-  ASSERT_EQ(c.code, 0) << c.err;
-  auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out),
-       jc = nlohmann::json::parse(c.out);
-  EXPECT_EQ(ja["waypoints"], jb["waypoints"]);
-  for (auto* j : {&ja, &jb, &jc}) {
-    j->erase("timing");
-    for (auto& t : (*j)["grasps_tried"]) t.erase("planning_seconds");
+  std::vector<nlohmann::ordered_json> runs;
+  std::vector<std::string> texts;
+  for (const std::string threads : {"1", "2", "8"}) {
+    const CliRun r = plan_cli("--seed 7 --threads " + threads);
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto j = nlohmann::ordered_json::parse(r.out);
+    j.erase("timing");
+    for (auto& t : j["grasps_tried"]) t.erase("planning_seconds");
+    texts.push_back(j.dump(1));
+    runs.push_back(std::move(j));
   }
-  EXPECT_EQ(ja, jb);  // everything but the clock
-  EXPECT_NE(ja["waypoints"], jc["waypoints"]);
+  EXPECT_EQ(texts[0], texts[1]);  // everything but the clock
+  EXPECT_EQ(texts[0], texts[2]);
+  const CliRun other = plan_cli("--seed 8 --threads 2");
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_NE(runs[0]["waypoints"], nlohmann::ordered_json::parse(other.out)["waypoints"]);
   // Which grasp was reached, and the grasps tried before it.
+  const auto& ja = runs[0];
   ASSERT_TRUE(ja["grasps_tried"].is_array());
   ASSERT_FALSE(ja["grasps_tried"].empty());
   EXPECT_EQ(ja["grasps_tried"].back()["index"], ja["grasp_index"]);
