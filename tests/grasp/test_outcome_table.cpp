@@ -85,6 +85,38 @@ TEST(OutcomeTable, PalmEndsBeforeTheFingerFlexionAxes) {
   EXPECT_EQ(fingers, 4);
 }
 
+// Successes of the box over a dense placement grid: palm 0..60 mm from the face, the grasp
+// centre -40..+40 mm along the closing axis, 4 mm steps (16 x 21 = 336 placements).
+int grid_successes(const GraspSimulator& sim, const AnyShape& box, const Vec3& approach,
+                   const Vec3& closing) {
+  int n = 0;
+  for (int i = 0; i <= 15; ++i)
+    for (int j = -10; j <= 10; ++j)
+      n += sim.succeeds(test::hand_pose(box, approach, closing, 0.004 * i, 0.004 * j), Pose());
+  return n;
+}
+
+TEST(OutcomeTable, NoPlacementOfTheHandHoldsTheBoxAcrossItsNarrowSideSlow) {
+  // docs/grasp.md: no standoff or offset the candidate generator could choose would grasp
+  // the 35 mm side; only two front placements across the 55 mm side hold it, at its edges.
+  const AnyShape box = test::paper_box();
+  const GraspSimulator sim(right_hand(), box);
+  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitZ(), Vec3::UnitY()), 0);  // top, across 35
+  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitZ(), Vec3::UnitX()), 0);  // top, across 55
+  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitX(), Vec3::UnitY()), 0);  // side, across 35
+  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitY(), Vec3::UnitZ()), 0);  // front, across 85
+  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitY(), Vec3::UnitX()), 2);  // front, across 55
+  // Thinner boxes, top grasp across the thin side: no better.
+  for (const auto& [thin, expected] :
+       std::vector<std::pair<double, int>>{{0.03, 0}, {0.025, 0}, {0.02, 1}, {0.015, 1}}) {
+    const AnyShape slab = Box(Vec3(0.055, thin, 0.085));
+    EXPECT_EQ(
+        grid_successes(GraspSimulator(right_hand(), slab), slab, -Vec3::UnitZ(), Vec3::UnitY()),
+        expected)
+        << thin;
+  }
+}
+
 TEST(OutcomeTable, OnTheBoxTheThumbTouchesFarBeyondTheFingers) {
   // Top grasp across the 35 mm side, palm 12 mm above the top face: the opposed thumb (86 mm
   // long, standing out of the palm) meets the near face about 75 mm from the palm plane, the
