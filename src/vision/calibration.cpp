@@ -156,7 +156,9 @@ void validate_stereo_calibration(const StereoCalibration& c, const std::string& 
 StereoCalibration read_stereo_calibration(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(path, "cannot read the calibration: no such file");
+    throw InputError(
+        path, std::string("cannot read the calibration: ") +
+                  (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ))

@@ -66,6 +66,12 @@ std::string garbage(std::size_t n, std::uint32_t seed) {
   return out;
 }
 
+// A directory in the test directory, named like a file.
+std::string dir_named(const std::string& name) {
+  fs::create_directories(at(name));
+  return at(name);
+}
+
 std::string first_half(const std::string& bytes) { return bytes.substr(0, bytes.size() / 2); }
 
 // One bad input: the command line ({OUT} is an empty directory made for the row), the words its
@@ -192,6 +198,7 @@ TEST(CliBadInputs, Synth) {
        shape(
            put("neg_size.yaml", replaced(box, "[0.055, 0.035, 0.085]", "[-0.055, 0.035, 0.085]"))),
        {"neg_size.yaml", "size"}},
+      {"a directory as the object file", shape(dir_named("object_dir.yaml")), {"object_dir.yaml"}},
       {"missing mesh", shape("mesh:" + at("no_such.obj")), {"no_such.obj"}},
       {"empty mesh", shape("mesh:" + put("empty.obj", "")), {"empty.obj"}},
       {"garbage mesh", shape("mesh:" + put("garbage.stl", garbage(900, 2))), {"garbage.stl"}},
@@ -236,6 +243,16 @@ TEST(CliBadInputs, EstimateClouds) {
   };
   const std::vector<Row> rows = {
       {"missing cloud", est(at("no_such.ply")), {"no_such.ply"}},
+      {"a directory as the cloud", est(dir_named("cloud_dir.ply")), {"cloud_dir.ply"}},
+      {"PCD of 10^7 points with no body",
+       est(put("huge.pcd",
+               "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10000000\n"
+               "HEIGHT 1\nPOINTS 10000000\nDATA binary\n")),
+       {"huge.pcd", "truncated"}},
+      {"PLY declaring 10^18 vertices",
+       est(put("huge.ply",
+               replaced(ply, "element vertex 20", "element vertex 1000000000000000000"))),
+       {"huge.ply", "truncated"}},
       {"empty PLY", est(put("empty.ply", "")), {"empty.ply"}},
       {"empty PCD", est(put("empty.pcd", "")), {"empty.pcd"}},
       {"empty XYZ", est(put("empty.xyz", "")), {"empty.xyz"}},
@@ -399,6 +416,9 @@ TEST(CliBadInputs, GraspParticlesAndScenes) {
   };
   const std::vector<Row> rows = {
       {"missing particles", with_particles(at("no_such.json")), {"no_such.json"}},
+      {"a directory as the particles",
+       with_particles(dir_named("particles_dir.json")),
+       {"particles_dir.json"}},
       {"empty particles", with_particles(put("empty.json", "")), {"empty.json"}},
       {"truncated particles",
        with_particles(put("half_p.json", first_half(p))),
@@ -509,6 +529,7 @@ TEST(CliBadInputs, Plan) {
   };
   const std::vector<Row> rows = {
       {"missing grasps", with_grasps(at("no_such_g.json")), {"no_such_g.json"}},
+      {"a directory as the grasps", with_grasps(dir_named("grasps_dir.json")), {"grasps_dir.json"}},
       {"empty grasps", with_grasps(put("empty_g.json", "")), {"empty_g.json"}},
       {"truncated grasps", with_grasps(put("half_g.json", first_half(g))), {"half_g.json", "JSON"}},
       {"garbage grasps", with_grasps(put("garbage_g.json", garbage(900, 12))), {"garbage_g.json"}},
@@ -580,6 +601,10 @@ TEST(CliBadInputs, CloudAndCalibrate) {
            "/right.png --board 9x6 --square 0.025 -o {OUT}/calib.yaml" + extra;
   };
   const std::vector<Row> rows = {
+      {"a directory as the scene", cloud(dir_named("scene_dir.yaml")), {"scene_dir.yaml"}},
+      {"a directory as the calibration",
+       cloud(put("dircalib_scene.yaml", camera_scene_text(dir_named("calib_dir.yaml")))),
+       {"calib_dir.yaml", "not a regular file"}},
       {"missing calibration",
        cloud(put("nocalib_scene.yaml", camera_scene_text(at("no.yaml")))),
        {"no.yaml"}},
@@ -744,6 +769,7 @@ TEST(CliBadInputs, RobotFiles) {
   };
   const std::vector<Row> rows = {
       {"fk: missing robot", fk(at("no_robot.yaml")), {"no_robot.yaml"}},
+      {"fk: a directory as the robot", fk(dir_named("robot_dir.yaml")), {"robot_dir.yaml"}},
       {"fk: empty robot", fk(put("empty_robot.yaml", "")), {"empty_robot.yaml"}},
       {"fk: truncated robot", fk(put("half_robot.yaml", first_half(robot))), {"half_robot.yaml"}},
       {"fk: garbage robot",
