@@ -113,6 +113,9 @@ TEST(GraspSimulation, PalmStartingInsideTheObjectPenetrates) {
   const GraspSimulator sim(right_hand(), box);
   Pose inside = top_grasp(box);
   inside.translation -= 0.04 * (kBoxPose.rotation * Vec3::UnitZ());  // palm 2 cm into the box
+  // and 3 cm along the fingers, so that the palm box (which ends at x = 6.7 mm, before the
+  // grasp centre) is over the box's top face.
+  inside.translation += 0.03 * (inside.rotation * Vec3::UnitX());
   const GraspOutcome o = sim.simulate(inside, kBoxPose);
   EXPECT_EQ(o.failed, GraspTest::kPenetration);
   EXPECT_GT(o.penetration_depth, 0.01);

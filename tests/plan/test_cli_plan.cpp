@@ -185,7 +185,8 @@ TEST(CliPlan, SameSeedSamePathForAnyThreadCount) {
 }
 
 // OMPL 1.5.2's BiTRRT tests its goal tree's edges along the final path, so that tree cannot
-// leave the pre-grasp (222 m^-1: the fingers 4.5 mm above the table) downhill; with the paper's
+// leave the pre-grasp (196 m^-1 on seeds 1 and 2, ten times the start's; 222 m^-1 before the
+// palm box was placed where icub-models has it) downhill; with the paper's
 // nFail_max = 150 it finds no path where the growth-direction test finds one in tens of ms.
 TEST(CliPlan, OmplBiTrrtTestedAlongThePathIsStuckAtTheHighCostGoal) {
   for (const char* seed : {"1", "2"}) {
@@ -194,7 +195,7 @@ TEST(CliPlan, OmplBiTrrtTestedAlongThePathIsStuckAtTheHighCostGoal) {
     const auto j = nlohmann::json::parse(ours.out);
     EXPECT_LT(j["timing"]["planning_seconds"].get<double>(), 0.5);
     EXPECT_GT(j["waypoints"][j["pregrasp_waypoint"].get<std::size_t>()]["cost"].get<double>(),
-              200.0);
+              150.0);
     const CliRun ompl =
         plan_cli(std::string("--planner ompl-bitrrt --time-limit 1 --seed ") + seed);
     EXPECT_EQ(ompl.code, 3) << ompl.err;
