@@ -11,7 +11,8 @@ if(UGRASP_BUILD_TESTS)
   file(GLOB stage_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
   foreach(dir IN LISTS stage_dirs)
     get_filename_component(stage ${dir} NAME)
-    if(NOT IS_DIRECTORY ${dir} OR stage STREQUAL "benchmarks" OR stage STREQUAL "downstream"
+    # downstream*: consumer projects built against the installed package (.ci/run), not tests here.
+    if(NOT IS_DIRECTORY ${dir} OR stage STREQUAL "benchmarks" OR stage MATCHES "^downstream"
        OR stage STREQUAL "common")
       continue()
     endif()
