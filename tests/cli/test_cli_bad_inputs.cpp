@@ -36,6 +36,17 @@ const std::string kTruth = "-0.30,0.10,-0.1075,1,0,0,0";
 
 std::string at(const std::string& name) { return test::test_dir("ugrasp_cli_bad") + "/" + name; }
 
+// The fixtures and their corruptions (copies of images among them) go when the tests are done.
+class RemoveTestDirectory : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(test::test_dir("ugrasp_cli_bad"), ec);
+  }
+};
+const ::testing::Environment* const kRemoveTestDirectory =
+    ::testing::AddGlobalTestEnvironment(new RemoveTestDirectory);
+
 std::string read_bytes(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("fixture missing: " + file);
