@@ -47,7 +47,7 @@ ugrasp_add_component(plan DEPS grasp PRIVATE_DEPS ugrasp_ompl fcl)
 ugrasp_add_component(vision DEPS core robot io PRIVATE_DEPS ${OpenCV_LIBS})
 ugrasp_add_component(render DEPS core shape robot io vision PRIVATE_DEPS ${OpenCV_LIBS})
 ugrasp_add_component(report DEPS shape robot grasp estimate io vision PRIVATE_DEPS ${OpenCV_LIBS})
-ugrasp_add_component(eval DEPS shape robot grasp estimate io synth PRIVATE_DEPS ${OpenCV_LIBS})
+ugrasp_add_component(eval DEPS shape robot grasp estimate io synth render vision PRIVATE_DEPS ${OpenCV_LIBS})
 
 # The umbrella target users link: ugrasp::ugrasp.
 add_library(ugrasp INTERFACE)

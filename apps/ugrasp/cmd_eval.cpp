@@ -1,10 +1,11 @@
 // `ugrasp eval`: the paper's comparison (§5.2, §5.5) as a seeded, shardable benchmark
 // (include/ugrasp/eval/*.hpp, docs/eval.md). Robust (Eq. 7 over the particles) against
 // best-particle (the best grasp at the best particle) on the same synthetic scenes, each
-// method's top grasp executed at the true pose.
+// method's top grasp executed at the true pose. With --stereo the clouds come from rendered stereo
+// pairs through the perception chain (eval/stereo_scene.hpp) instead of synth.
 //
 //   ugrasp eval [--scenes N] [--seed K] [--objects box,glue_stick,ball,horse]
-//               [--representatives K] [--shard K/N] [--threads T] -o DIR
+//               [--representatives K] [--stereo] [--shard K/N] [--threads T] -o DIR
 //   ugrasp eval --merge DIR... -o DIR
 //
 // All options are checked before any scene is evaluated; bad input exits 2 naming the option or
@@ -29,7 +30,7 @@ struct EvalArgs {
   std::string scenes = "200", seed = "2014", objects = "box,glue_stick,ball,horse";
   std::string representatives = "100", shard = "1/1", threads = "0", output;
   std::vector<std::string> merge;
-  bool quiet = false;
+  bool quiet = false, stereo = false;
 };
 
 std::vector<std::string> split_names(const std::string& text) {
@@ -47,6 +48,7 @@ std::string canonical_command(const eval::RunParameters& p, eval::Shard shard) {
   std::string c = "ugrasp eval --scenes " + std::to_string(p.scenes) + " --seed " +
                   std::to_string(p.seed) + " --objects " + objects + " --representatives " +
                   std::to_string(p.options.representatives);
+  if (p.options.stereo) c += " --stereo";
   if (shard.n > 1) c += " --shard " + std::to_string(shard.k) + "/" + std::to_string(shard.n);
   return c;
 }
@@ -85,6 +87,7 @@ int run_eval(const EvalArgs& a, bool merge_given, const std::vector<std::string>
   p.options.representatives =
       int(io::parse_count(a.representatives, 1, 100000, "--representatives"));
   p.options.threads = unsigned(io::parse_count(a.threads, 0, 1024, "--threads"));
+  p.options.stereo = a.stereo;
   const eval::Shard shard = eval::parse_shard(a.shard, "--shard");
   eval::validate(p.options);
 
@@ -105,13 +108,17 @@ int run_eval(const EvalArgs& a, bool merge_given, const std::vector<std::string>
   for (int i = 0; i < p.scenes; ++i) todo += eval::in_shard(i, shard);
   for (int i = 0; i < p.scenes; ++i) {
     if (!eval::in_shard(i, shard)) continue;
-    const eval::Scene scene = eval::make_scene(ctx.objects, p.seed, i, ctx.scenes);
+    const eval::Scene scene = eval::make_eval_scene(ctx, p.seed, i, p.options);
     run.rows.push_back(eval::evaluate_scene(ctx, scene, p.options));
     if (!a.quiet) {
       const eval::SceneRow& r = run.rows.back();
       std::cerr << "[" << run.rows.size() << "/" << todo << "] scene " << i << " " << r.object
-                << " " << r.points << " pts: robust " << verdict(r.methods[0]) << ", best-particle "
-                << verdict(r.methods[1]) << "\n";
+                << " " << r.points << " pts: ";
+      if (r.too_few_points)
+        std::cerr << "too few points\n";
+      else
+        std::cerr << "robust " << verdict(r.methods[0]) << ", best-particle "
+                  << verdict(r.methods[1]) << "\n";
     }
   }
   eval::write_run(run, a.output, canonical_command(p, shard));
@@ -120,8 +127,8 @@ int run_eval(const EvalArgs& a, bool merge_given, const std::vector<std::string>
 
 CommandRegistration reg_eval(
     "eval",
-    "Robust (Eq. 7) vs best-particle grasping on seeded synthetic scenes, executed at the true "
-    "pose; shardable (--shard K/N, --merge)",
+    "Robust (Eq. 7) vs best-particle grasping on seeded synthetic (or, --stereo, rendered "
+    "stereo) scenes, executed at the true pose; shardable (--shard K/N, --merge)",
     [](CLI::App& app) -> RunFn {
       auto args = std::make_shared<EvalArgs>();
       auto* scenes = app.add_option("--scenes", args->scenes, "Scenes before sharding, >= 1 (200)");
@@ -137,11 +144,14 @@ CommandRegistration reg_eval(
           app.add_option("--threads", args->threads, "Worker threads, 0 = all cores (0)");
       auto* merge = app.add_option("--merge", args->merge,
                                    "Merge the output directories of shards of one run");
+      auto* stereo = app.add_flag("--stereo", args->stereo,
+                                  "Clouds from rendered stereo pairs through the perception chain "
+                                  "(segmentation on) instead of synthetic ones");
       app.add_flag("--quiet", args->quiet, "No progress lines on stderr");
       app.add_option("-o,--output", args->output, "Output directory")->required();
       return [=] {
         std::vector<std::string> given;
-        for (CLI::Option* o : {scenes, seed, objects, reps, shard, threads})
+        for (CLI::Option* o : {scenes, seed, objects, reps, shard, threads, stereo})
           if (o->count()) given.push_back(o->get_name());
         return run_eval(*args, merge->count() > 0, given);
       };

@@ -5,6 +5,7 @@
 
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/estimate/estimate.hpp"
+#include "ugrasp/eval/stereo_scene.hpp"
 #include "ugrasp/grasp/grasp_planner.hpp"
 #include "ugrasp/shape/symmetry.hpp"
 
@@ -17,6 +18,15 @@ void validate(const EvalOptions& o) {
     throw InputError("options", "coverage_translation: must be > 0");
   if (!(o.coverage_rotation > 0.0 && std::isfinite(o.coverage_rotation)))
     throw InputError("options", "coverage_rotation: must be > 0");
+}
+
+Scene make_eval_scene(const EvalContext& ctx, std::uint64_t seed, int index,
+                      const EvalOptions& options) {
+  if (!options.stereo) return make_scene(ctx.objects, seed, index, ctx.scenes);
+  if (!ctx.robot) throw InputError("context", "robot: not set");
+  StereoSceneOptions so;
+  so.threads = options.threads;
+  return make_stereo_scene(ctx.objects, *ctx.robot, seed, index, ctx.scenes, so);
 }
 
 SceneRow evaluate_scene(const EvalContext& ctx, const Scene& scene, const EvalOptions& options) {
@@ -33,6 +43,13 @@ SceneRow evaluate_scene(const EvalContext& ctx, const Scene& scene, const EvalOp
   row.outliers = scene.outliers;
   row.sigma = scene.sigma;
   row.outlier_fraction = scene.outlier_fraction;
+  row.cloud_median_distance = scene.cloud_median_distance;
+  row.cloud_seconds = scene.cloud_seconds;
+  for (MethodOutcome& m : row.methods) m.failed = grasp::to_string(grasp::GraspTest::kNone);
+  if (scene.stereo && int(scene.cloud.size()) < kMinStereoPoints) {
+    row.too_few_points = true;  // recorded, not an error: the chain found too little
+    return row;
+  }
 
   // 1. The pose distribution (defaults; the thread count does not change it).
   double t0 = estimate::monotonic_seconds();

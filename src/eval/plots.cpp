@@ -39,7 +39,7 @@ void write_plots(const EvalRun& run, const std::string& dir) {
       text(img, std::to_string(10 * t) + "%", {8, y_of(t / 10.0) + 5}, 0.4);
     }
     text(img, "success at the true pose vs point count (95% Wilson)", {left, 24});
-    const auto bins = point_bins();
+    const auto bins = point_bins(run.parameters.options.stereo);
     const int group = pw / int(bins.size()), bar = group / 4;
     for (std::size_t b = 0; b < bins.size(); ++b) {
       const auto [lo, hi] = bins[b];
@@ -61,8 +61,9 @@ void write_plots(const EvalRun& run, const std::string& dir) {
         cv::line(img, {xc - 4, y_of(whi)}, {xc + 4, y_of(whi)}, kBlack);
         cv::line(img, {xc - 4, y_of(wlo)}, {xc + 4, y_of(wlo)}, kBlack);
       }
-      text(img, std::to_string(lo) + "-" + std::to_string(hi) + " (n=" + std::to_string(n) + ")",
-           {x0 - 10, h - bottom + 20}, 0.45);
+      const std::string range =
+          hi >= 1000000 ? std::to_string(lo) + "+" : std::to_string(lo) + "-" + std::to_string(hi);
+      text(img, range + " (n=" + std::to_string(n) + ")", {x0 - 10, h - bottom + 20}, 0.45);
     }
     for (int m = 0; m < kMethodCount; ++m) {
       cv::rectangle(img, {left + 10 + 200 * m, h - 25}, {left + 24 + 200 * m, h - 11}, kColours[m],

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/eval/stereo_scene.hpp"
 #include "ugrasp/io/output_file.hpp"
 #include "ugrasp/io/parse.hpp"
 
@@ -51,7 +52,10 @@ double sign_test_p(int a, int b) {
   return std::min(1.0, 2.0 * sum);
 }
 
-std::vector<std::pair<int, int>> point_bins() { return {{8, 11}, {12, 15}, {16, 19}, {20, 25}}; }
+std::vector<std::pair<int, int>> point_bins(bool stereo) {
+  if (stereo) return {{8, 15}, {16, 31}, {32, 63}, {64, 1000000}};
+  return {{8, 11}, {12, 15}, {16, 19}, {20, 25}};
+}
 
 namespace {
 
@@ -69,7 +73,8 @@ ordered_json parameters_json(const RunParameters& p) {
           {"objects", p.objects},
           {"representatives", p.options.representatives},
           {"coverage_translation_m", p.options.coverage_translation},
-          {"coverage_rotation_rad", p.options.coverage_rotation}};
+          {"coverage_rotation_rad", p.options.coverage_rotation},
+          {"stereo", p.options.stereo}};
 }
 
 ordered_json rate_json(int k, int n) {
@@ -97,6 +102,7 @@ Summary summarize(std::vector<double> v) {
 // Counts over a subset of rows.
 struct Tally {
   int scenes = 0, covered = 0, robust_only = 0, best_only = 0;
+  int too_few_points = 0;  ///< stereo rows without an estimate, not in `scenes`
   std::array<int, kMethodCount> successes{}, no_grasp{};
   std::vector<double> translation, rotation;
 };
@@ -105,6 +111,10 @@ Tally tally(const std::vector<SceneRow>& rows, Pred keep) {
   Tally t;
   for (const SceneRow& r : rows) {
     if (!keep(r)) continue;
+    if (r.too_few_points) {  // no estimate, no grasp: counted apart, not as a method's failure
+      ++t.too_few_points;
+      continue;
+    }
     ++t.scenes;
     t.covered += r.covered;
     for (int m = 0; m < kMethodCount; ++m) {
@@ -122,6 +132,7 @@ Tally tally(const std::vector<SceneRow>& rows, Pred keep) {
 ordered_json tally_json(const Tally& t) {
   ordered_json j;
   j["scenes"] = t.scenes;
+  j["too_few_points"] = t.too_few_points;
   ordered_json methods;
   for (int m = 0; m < kMethodCount; ++m) {
     ordered_json r = rate_json(t.successes[m], t.scenes);
@@ -157,11 +168,18 @@ struct Stage {
   const char* name;
   double (*seconds)(const SceneRow&);
 };
-const std::array<Stage, 4> kStages = {
-    Stage{"estimate", [](const SceneRow& r) { return r.estimate_seconds; }},
-    Stage{"robust plan", [](const SceneRow& r) { return r.methods[0].plan_seconds; }},
-    Stage{"best-particle plan", [](const SceneRow& r) { return r.methods[1].plan_seconds; }},
-    Stage{"check at truth", [](const SceneRow& r) { return r.check_seconds; }}};
+// A stereo run has the rendering and the perception chain first.
+std::vector<Stage> stages(bool stereo) {
+  std::vector<Stage> s;
+  if (stereo)
+    s.push_back(Stage{"render + stereo chain", [](const SceneRow& r) { return r.cloud_seconds; }});
+  s.push_back(Stage{"estimate", [](const SceneRow& r) { return r.estimate_seconds; }});
+  s.push_back(Stage{"robust plan", [](const SceneRow& r) { return r.methods[0].plan_seconds; }});
+  s.push_back(
+      Stage{"best-particle plan", [](const SceneRow& r) { return r.methods[1].plan_seconds; }});
+  s.push_back(Stage{"check at truth", [](const SceneRow& r) { return r.check_seconds; }});
+  return s;
+}
 
 double mean_seconds(const std::vector<SceneRow>& rows, const Stage& s) {
   double sum = 0.0;
@@ -175,21 +193,26 @@ std::string rows_csv(const EvalRun& run) {
   std::ostringstream o;
   o << "index,object,rest,points,outliers,sigma_mm,outlier_fraction,particles,"
        "translation_error_mm,rotation_error_deg,covered,scored";
+  const bool stereo = run.parameters.options.stereo;
+  if (stereo) o << ",cloud_median_distance_mm,too_few_points";
   for (const char* m : kMethodNames)
     o << "," << m << "_has_grasp," << m << "_success," << m << "_score," << m << "_failed," << m
       << "_direction";
-  o << ",estimate_s,robust_plan_s,best_particle_plan_s,check_s\n";
+  o << ",estimate_s,robust_plan_s,best_particle_plan_s,check_s" << (stereo ? ",cloud_s\n" : "\n");
   for (const SceneRow& r : run.rows) {
     o << r.index << "," << r.object << "," << r.rest << "," << r.points << "," << r.outliers << ","
       << fmt("%.4f", 1e3 * r.sigma) << "," << fmt("%.4f", r.outlier_fraction) << "," << r.particles
       << "," << fmt("%.4f", 1e3 * r.translation_error) << ","
       << fmt("%.4f", kDeg * r.rotation_error) << "," << int(r.covered) << "," << r.scored;
+    if (stereo)
+      o << "," << fmt("%.4f", 1e3 * r.cloud_median_distance) << "," << int(r.too_few_points);
     for (const MethodOutcome& m : r.methods)
       o << "," << int(m.has_grasp) << "," << int(m.success) << "," << fmt("%.6f", m.score) << ","
         << m.failed << "," << m.direction;
     o << "," << fmt("%.4f", r.estimate_seconds) << "," << fmt("%.4f", r.methods[0].plan_seconds)
-      << "," << fmt("%.4f", r.methods[1].plan_seconds) << "," << fmt("%.4f", r.check_seconds)
-      << "\n";
+      << "," << fmt("%.4f", r.methods[1].plan_seconds) << "," << fmt("%.4f", r.check_seconds);
+    if (stereo) o << "," << fmt("%.4f", r.cloud_seconds);
+    o << "\n";
   }
   return o.str();
 }
@@ -213,7 +236,9 @@ std::string rows_json(const EvalRun& run) {
                       {"translation_error", r.translation_error},
                       {"rotation_error", r.rotation_error},
                       {"covered", r.covered},
-                      {"scored", r.scored}};
+                      {"scored", r.scored},
+                      {"cloud_median_distance", r.cloud_median_distance},
+                      {"too_few_points", r.too_few_points}};
     ordered_json methods;
     for (int m = 0; m < kMethodCount; ++m) {
       const MethodOutcome& mo = r.methods[m];
@@ -222,6 +247,7 @@ std::string rows_json(const EvalRun& run) {
                                   {"direction", mo.direction}, {"plan_seconds", mo.plan_seconds}};
     }
     e["methods"] = methods;
+    e["cloud_seconds"] = r.cloud_seconds;
     e["estimate_seconds"] = r.estimate_seconds;
     e["check_seconds"] = r.check_seconds;
     rows.push_back(std::move(e));
@@ -241,7 +267,7 @@ std::string aggregate_json(const EvalRun& run) {
     per_object[name] = tally_json(tally(rows, [&](const SceneRow& r) { return r.object == name; }));
   j["per_object"] = per_object;
   ordered_json bins = ordered_json::array();
-  for (const auto& [lo, hi] : point_bins()) {
+  for (const auto& [lo, hi] : point_bins(run.parameters.options.stereo)) {
     const Tally t =
         tally(rows, [&](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
     ordered_json b = {{"points", {lo, hi}}, {"scenes", t.scenes}};
@@ -256,14 +282,14 @@ std::string timing_json(const EvalRun& run) {
   ordered_json j;
   j["format"] = "ugrasp.eval_timing/1";
   j["scenes"] = run.rows.size();
-  ordered_json stages;
+  ordered_json per_stage;
   double total = 0.0;
-  for (const Stage& s : kStages) {
+  for (const Stage& s : stages(run.parameters.options.stereo)) {
     const double m = mean_seconds(run.rows, s);
-    stages[s.name] = m;
+    per_stage[s.name] = m;
     total += m;
   }
-  j["mean_seconds_per_scene"] = stages;
+  j["mean_seconds_per_scene"] = per_stage;
   j["mean_seconds_per_scene_total"] = total;
   return j.dump(1) + "\n";
 }
@@ -280,6 +306,36 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
     << " representatives for Eq. (7); coverage within "
     << fmt("%.0f", 1e3 * p.options.coverage_translation) << " mm and "
     << fmt("%.0f", kDeg * p.options.coverage_rotation) << " deg.\n\n";
+  if (p.options.stereo) {
+    const Tally all = tally(rows, [](const SceneRow&) { return true; });
+    o << "Clouds: rendered stereo pairs through the perception chain (segmentation on), not "
+         "synth. "
+      << all.too_few_points << " of " << rows.size() << " scenes gave fewer than "
+      << kMinStereoPoints
+      << " points (too few points): no estimate, no grasp, left out of the rates below.\n\n";
+    o << "| objects | scenes | too few points | points median [min, max] | cloud's median distance "
+         "to the true surface, median / p90 over scenes |\n|---|--:|--:|---|---|\n";
+    auto cloud_line = [&](const std::string& label, const std::string& object) {
+      std::vector<double> pts, dist;
+      int n = 0, few = 0;
+      for (const SceneRow& r : rows) {
+        if (!object.empty() && r.object != object) continue;
+        ++n;
+        few += r.too_few_points;
+        pts.push_back(r.points);
+        if (r.points > 0) dist.push_back(r.cloud_median_distance);
+      }
+      const Summary ps = summarize(pts), ds = summarize(dist);
+      const double lo = pts.empty() ? 0 : *std::min_element(pts.begin(), pts.end());
+      const double hi = pts.empty() ? 0 : *std::max_element(pts.begin(), pts.end());
+      o << "| " << label << " | " << n << " | " << few << " | " << fmt("%.0f", ps.median) << " ["
+        << fmt("%.0f", lo) << ", " << fmt("%.0f", hi) << "] | " << fmt("%.1f", 1e3 * ds.median)
+        << " / " << fmt("%.1f", 1e3 * ds.p90) << " mm |\n";
+    };
+    cloud_line("**all**", "");
+    for (const std::string& name : p.objects) cloud_line(name, name);
+    o << "\n";
+  }
 
   o << "| objects | scenes | robust (95 % Wilson) | best particle (95 % Wilson) | R only | B only "
        "| sign p | no grasp | coverage | trans. err. median / p90 | rot. err. median / p90 |\n";
@@ -299,12 +355,17 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
 
   o << "\nSuccess versus point count:\n\n| points | scenes | robust | best particle | R only | "
        "B only |\n|---|--:|---|---|--:|--:|\n";
-  for (const auto& [lo, hi] : point_bins()) {
+  for (const auto& [lo, hi] : point_bins(run.parameters.options.stereo)) {
     const Tally t =
         tally(rows, [&](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
-    o << "| " << lo << "-" << hi << " | " << t.scenes << " | "
-      << rate_text(t.successes[0], t.scenes) << " | " << rate_text(t.successes[1], t.scenes)
-      << " | " << t.robust_only << " | " << t.best_only << " |\n";
+    o << "| " << lo;
+    if (hi >= 1000000)
+      o << "+";
+    else
+      o << "-" << hi;
+    o << " | " << t.scenes << " | " << rate_text(t.successes[0], t.scenes) << " | "
+      << rate_text(t.successes[1], t.scenes) << " | " << t.robust_only << " | " << t.best_only
+      << " |\n";
   }
 
   // Why the top grasps fail at the truth.
@@ -340,7 +401,7 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
   o << "\nMean wall time per scene (s; not reproducible, shared machine):\n\n| stage | s |\n"
        "|---|--:|\n";
   double total = 0.0;
-  for (const Stage& s : kStages) {
+  for (const Stage& s : stages(run.parameters.options.stereo)) {
     const double m = mean_seconds(rows, s);
     total += m;
     o << "| " << s.name << " | " << fmt("%.2f", m) << " |\n";
@@ -404,6 +465,9 @@ EvalRun read_run(const std::string& dir) {
       field<double>(p, "coverage_translation_m", file, "parameters.");
   run.parameters.options.coverage_rotation =
       field<double>(p, "coverage_rotation_rad", file, "parameters.");
+  // Optional keys: outputs written before --stereo existed are synthetic runs.
+  if (p.contains("stereo"))
+    run.parameters.options.stereo = field<bool>(p, "stereo", file, "parameters.");
   run.shard_count = field<int>(j, "shard_count", file, "");
   run.shards = field<std::vector<int>>(j, "shards", file, "");
   if (!j.contains("rows") || !j["rows"].is_array()) throw InputError(file, "rows: missing");
@@ -423,6 +487,10 @@ EvalRun read_run(const std::string& dir) {
     r.rotation_error = field<double>(e, "rotation_error", file, at);
     r.covered = field<bool>(e, "covered", file, at);
     r.scored = field<int>(e, "scored", file, at);
+    if (e.contains("cloud_median_distance"))
+      r.cloud_median_distance = field<double>(e, "cloud_median_distance", file, at);
+    if (e.contains("too_few_points")) r.too_few_points = field<bool>(e, "too_few_points", file, at);
+    if (e.contains("cloud_seconds")) r.cloud_seconds = field<double>(e, "cloud_seconds", file, at);
     const ordered_json methods = field<ordered_json>(e, "methods", file, at);
     for (int m = 0; m < kMethodCount; ++m) {
       const std::string mat = at + "methods." + kMethodNames[m] + ".";

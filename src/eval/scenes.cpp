@@ -25,7 +25,8 @@ std::vector<EvalObject> load_eval_objects(const std::string& objects_dir,
     }
     for (const EvalObject& o : out)
       if (o.name == name) throw InputError("--objects", "'" + name + "' given twice");
-    out.push_back({name, io::load_object_file(objects_dir + "/" + name + ".yaml").shape});
+    io::ObjectModel model = io::load_object_file(objects_dir + "/" + name + ".yaml");
+    out.push_back({name, std::move(model.shape), std::move(model.texture)});
   }
   return out;
 }

@@ -37,6 +37,9 @@ struct EvalOptions {
   double coverage_translation = 0.01;
   /// ... and this rotation modulo symmetry (rad, > 0) of the truth: 10 degrees.
   double coverage_rotation = 10.0 * 3.14159265358979323846 / 180.0;
+  /// Clouds from rendered stereo pairs through the perception chain (stereo_scene.hpp) instead of
+  /// synth; the point count, noise and outlier draws then do not apply.
+  bool stereo = false;
 };
 
 /// The world, robot and objects every scene shares.
@@ -63,12 +66,17 @@ struct SceneRow {
   std::string object, rest;
   int points = 0, outliers = 0;
   double sigma = 0.0, outlier_fraction = 0.0;
+  /// Stereo: the cloud's median distance to the true surface (m), and whether it had fewer than
+  /// kMinStereoPoints points, in which case nothing was estimated or planned (no grasp).
+  double cloud_median_distance = 0.0;
+  bool too_few_points = false;
   int particles = 0;               ///< size of the particle set
   double translation_error = 0.0;  ///< best particle vs truth (m)
   double rotation_error = 0.0;     ///< best particle vs truth, modulo symmetry (rad)
   bool covered = false;            ///< some particle within the coverage thresholds
   int scored = 0;                  ///< reachable, collision-free candidates
   std::array<MethodOutcome, kMethodCount> methods;
+  double cloud_seconds = 0.0;  ///< stereo: rendering and the perception chain
   double estimate_seconds = 0.0;
   double check_seconds = 0.0;  ///< the simulations at the true pose
 };
@@ -76,7 +84,14 @@ struct SceneRow {
 /// Throws InputError naming the option for a field of `options` out of range.
 void validate(const EvalOptions& options);
 
-/// Evaluates `scene` (made by make_scene with context.objects).
+/// Scene `index` of `seed`: make_scene, or make_stereo_scene with options.stereo (the render
+/// using options.threads).
+Scene make_eval_scene(const EvalContext& context, std::uint64_t seed, int index,
+                      const EvalOptions& options = {});
+
+/// Evaluates `scene` (made by make_eval_scene, make_scene or make_stereo_scene with
+/// context.objects). A stereo scene with fewer than kMinStereoPoints points gives a row with
+/// too_few_points set and neither method's grasp.
 SceneRow evaluate_scene(const EvalContext& context, const Scene& scene,
                         const EvalOptions& options = {});
 

@@ -44,8 +44,9 @@ struct EvalRun {
 std::pair<double, double> wilson_interval(int k, int n);
 /// Exact two-sided sign test: P of a split at least as uneven as (a, b) under p = 1/2.
 double sign_test_p(int a, int b);
-/// Point-count bins of the success-versus-points table: [8, 11], [12, 15], [16, 19], [20, 25].
-std::vector<std::pair<int, int>> point_bins();
+/// Point-count bins of the success-versus-points table: [8, 11], [12, 15], [16, 19], [20, 25];
+/// for stereo clouds (any size from kMinStereoPoints on) [8, 15], [16, 31], [32, 63], [64, 10^6].
+std::vector<std::pair<int, int>> point_bins(bool stereo = false);
 
 std::string rows_csv(const EvalRun& run);
 std::string rows_json(const EvalRun& run);

@@ -15,6 +15,7 @@
 
 #include "ugrasp/core/pose.hpp"
 #include "ugrasp/grasp/grasp_simulation.hpp"
+#include "ugrasp/io/object_file.hpp"
 #include "ugrasp/shape/any_shape.hpp"
 
 namespace ugrasp::eval {
@@ -26,8 +27,9 @@ inline const std::vector<std::string>& known_objects() {
 }
 
 struct EvalObject {
-  std::string name;  ///< one of known_objects()
-  AnyShape shape;    ///< in its own frame
+  std::string name;          ///< one of known_objects()
+  AnyShape shape;            ///< in its own frame
+  io::TextureHints texture;  ///< the object file's print, for rendered (stereo) scenes
 };
 
 /// Loads `names` from `objects_dir`/<name>.yaml. InputError("--objects", ...) names an unknown
@@ -79,6 +81,12 @@ struct Scene {
   double sigma = 0.0;  ///< noise standard deviation (m)
   double outlier_fraction = 0.0;
   int outliers = 0;  ///< outliers in the cloud
+  /// Set by make_stereo_scene (stereo_scene.hpp): the cloud is the perception chain's on a
+  /// rendered pair; points is its size, sigma, outlier_fraction and outliers are 0 (not drawn).
+  bool stereo = false;
+  /// Stereo only: median distance of the cloud's points to the true surface (m); 0 when empty.
+  double cloud_median_distance = 0.0;
+  double cloud_seconds = 0.0;  ///< stereo only: wall time of rendering and the chain
 };
 
 /// A stable resting side of a known object: the outward normal (object frame) that faces down
