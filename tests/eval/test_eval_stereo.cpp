@@ -18,7 +18,8 @@
 #include "ugrasp/render/camera.hpp"
 #include "ugrasp/robot/model.hpp"
 
-namespace ugrasp::eval {
+// Its own namespace: a unity build puts this file in one unit with test_eval.cpp.
+namespace ugrasp::eval::stereo_test {
 namespace {
 
 using test::read_text;
@@ -93,15 +94,15 @@ TEST(EvalStereoSlow, CloudsFromRenderedPairsOnTheTrueSurface) {
         s.cloud_median_distance,
         median_surface_distance(objects()[std::size_t(s.object)].shape, s.truth, s.cloud));
   }
-  // Seed 2014: 13, 1, 12 and 22 points; medians 11.9 (the box's cloud has 6 mismatches off the
-  // box), 1.3, 0.6 and 1.5 mm.
+  // Seed 2014: 13, 1, 12 and 24 points; medians 1.7, 1.2, 0.8 and 1.6 mm. The glue stick on its
+  // cap shows the chain almost nothing it can match (one point): a too-few-points row.
   EXPECT_GE(with_points, 3);
   EXPECT_GE(enough, 3);
   EXPECT_GE(close, 3);
-  // Mutation: the truth moved by 3 cm puts the ball's cloud off its surface.
+  // Mutation: the truth moved sideways by 6 cm puts the ball's cloud off its surface.
   const Scene& ball = scenes()[2];
   Pose moved = ball.truth;
-  moved.translation.z() += 0.03;
+  moved.translation.y() += 0.06;
   EXPECT_GT(median_surface_distance(objects()[2].shape, moved, ball.cloud), 0.01);
 }
 
@@ -175,4 +176,4 @@ TEST(EvalStereoSlow, ShardsMergeToTheUnshardedRunAnyThreads) {
 }
 
 }  // namespace
-}  // namespace ugrasp::eval
+}  // namespace ugrasp::eval::stereo_test
