@@ -25,6 +25,37 @@ std::string rect_text(const PixelRect& r) {
 // Samples per rectangle edge for transfer_roi (corners included).
 constexpr int kEdgeSamples = 9;
 
+// GrabCut again at full resolution on the kept mask's bounding box (padded), initialised from
+// the mask: `refine_band` px either side of its boundary are "probably" foreground/background
+// (as the coarse labels say), the mask's core is foreground, the rest of the box background. Only
+// the band can change, so the contour rule's decision stands; the graph has the box's pixels only.
+void refine_boundary(const cv::Mat& bgr, const cv::Rect& rect, const SegmentationOptions& o,
+                     cv::Mat& fg) {
+  const int r = o.refine_band;
+  const int pad = 2 * r + 4;  // background samples all round the band
+  cv::Rect box = cv::boundingRect(fg);
+  box = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+        cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const cv::Mat kernel =
+      cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  cv::Mat core, reach;
+  cv::erode(fg(box), core, kernel);
+  cv::dilate(fg(box), reach, kernel);
+  cv::Mat labels(box.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
+  labels.setTo(cv::GC_PR_BGD, reach);
+  labels.setTo(cv::GC_PR_FGD, fg(box));
+  labels.setTo(cv::GC_FGD, core);
+  // Only the rectangle may be foreground.
+  cv::Mat outside(labels.size(), CV_8UC1, cv::Scalar(255));
+  outside((rect - box.tl()) & cv::Rect(0, 0, box.width, box.height)).setTo(0);
+  labels.setTo(cv::GC_BGD, outside);
+  cv::Mat bgd_model, fgd_model;
+  cv::grabCut(bgr(box), labels, cv::Rect(), bgd_model, fgd_model, o.refine_iterations,
+              cv::GC_INIT_WITH_MASK);
+  fg(box).setTo(0);
+  fg(box).setTo(255, (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD));
+}
+
 }  // namespace
 
 void validate_segmentation_options(const SegmentationOptions& o) {
@@ -32,6 +63,8 @@ void validate_segmentation_options(const SegmentationOptions& o) {
   if (o.context_margin < -1) throw InputError("context_margin", "must be >= 0, or -1");
   if (o.contour_band < 1) throw InputError("contour_band", "must be >= 1");
   if (o.downscale < 1 || o.downscale > 8) throw InputError("downscale", "must be in [1, 8]");
+  if (o.refine_band < 0) throw InputError("refine_band", "must be >= 0");
+  if (o.refine_iterations < 1) throw InputError("refine_iterations", "must be >= 1");
 }
 
 Segmentation segment_object(const ColorImage& image, const PixelRect& roi,
@@ -120,6 +153,11 @@ Segmentation segment_object(const ColorImage& image, const PixelRect& roi,
         if (f[x] && drop[static_cast<std::size_t>(c[x])]) f[x] = 0;
     }
   } else if (s.grabcut_pixels > 0) {
+    cv::Mat comp;
+    s.components_kept = cv::connectedComponents(fg, comp, 8, CV_32S) - 1;
+  }
+  if (o.refine_band > 0 && o.downscale > 1 && s.components_kept > 0) {
+    refine_boundary(bgr, rect, o, fg);
     cv::Mat comp;
     s.components_kept = cv::connectedComponents(fg, comp, 8, CV_32S) - 1;
   }

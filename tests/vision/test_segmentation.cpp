@@ -124,20 +124,28 @@ TEST(Segmentation, DropsAComponentCrossingTheRectangleContour) {
   ColorImage im = scene_image();
   const PixelRect crossing{kRoi.x - 20, 300, 60, 50};  // over the rectangle's left edge
   textured_square(im, crossing, 7);
-  const Segmentation s = segment_object(im, kRoi);
   const PixelRect inside{kRoi.x, crossing.y, crossing.width - 20, crossing.height};
+  // Defaults (downscale 4): GrabCut already gives the patch to the background model (its colours
+  // are outside the rectangle), and whatever of it remains is dropped.
+  const Segmentation d = segment_object(im, kRoi);
+  EXPECT_EQ(count_in(d.mask, inside), 0u);
+  EXPECT_GE(count_in(d.mask, kSquare), 0.95 * kSquare.width * kSquare.height);
+  // At downscale 2 GrabCut keeps the patch's inside part as foreground: the rule drops it.
+  SegmentationOptions half;
+  half.downscale = 2;
+  const Segmentation s = segment_object(im, kRoi, half);
   EXPECT_EQ(count_in(s.mask, inside), 0u);
   EXPECT_GE(s.components_dropped, 1);
   EXPECT_GE(s.dropped_pixels, static_cast<std::size_t>(0.7 * inside.width * inside.height));
   EXPECT_GE(count_in(s.mask, kSquare), 0.95 * kSquare.width * kSquare.height);
   // Mutation: without the rule, the crossing square's inside part is foreground.
-  SegmentationOptions keep;
+  SegmentationOptions keep = half;
   keep.drop_border_components = false;
   const Segmentation k = segment_object(im, kRoi, keep);
   EXPECT_GE(count_in(k.mask, inside), 0.7 * inside.width * inside.height);
   EXPECT_EQ(k.dropped_pixels, 0u);
   // GrabCut ends the crossing patch a few pixels inside the contour: a 1-px band misses it.
-  SegmentationOptions thin;
+  SegmentationOptions thin = half;
   thin.contour_band = 1;
   EXPECT_GE(count_in(segment_object(im, kRoi, thin).mask, inside),
             0.7 * inside.width * inside.height);

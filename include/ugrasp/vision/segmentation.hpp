@@ -32,10 +32,11 @@
 namespace ugrasp::vision {
 
 struct SegmentationOptions {
-  /// GrabCut's iterations (mixture-model fits and graph cuts). Range >= 1; default 5, as in
-  /// OpenCV's GrabCut tutorial; on the composed test image the mask changes by < 0.1 % of the
-  /// rectangle after the third (docs/vision.md).
-  int iterations = 5;
+  /// GrabCut's iterations (mixture-model fits and graph cuts). Range >= 1; default 3: OpenCV's
+  /// GrabCut tutorial uses 5, but on the composed test image the mask changes by < 0.1 % of the
+  /// rectangle after the third, and on the rendered scenes 3 and 5 give the same masks within
+  /// 0.1 % of the object (docs/vision.md).
+  int iterations = 3;
   /// Pixels of image kept around the rectangle for GrabCut (px, clipped to the image). Range
   /// >= 0, or -1 for the whole image; default 32: the background model needs the table's colour
   /// around the rectangle, not the whole room, and the crop makes GrabCut several times faster.
@@ -48,11 +49,20 @@ struct SegmentationOptions {
   /// keeps it); 12 leaves a margin over the latter.
   int contour_band = 12;
   /// GrabCut runs on the crop shrunk by this factor (area averaging), its labels are scaled
-  /// back (nearest); the contour rule runs at full resolution. Range [1, 8]; default 2: a quarter
-  /// of the pixels; on the rendered scenes of data/scenes, whose rectangles take in background
-  /// beyond the table, full resolution kept the table as foreground in every left image and
-  /// took 10-20 s, half resolution separated the object in all but two (docs/vision.md).
-  int downscale = 2;
+  /// back (nearest); the contour rule runs at full resolution. Range [1, 8]; default 4: 1/16 of
+  /// the pixels, and the graph cut's cost grows faster than the pixel count (on the rendered
+  /// scenes 1, 2, 4 cost about 20 : 4 : 1); the boundary is then refined at full resolution
+  /// (refine_band), which gives masks as good as full resolution (docs/vision.md).
+  int downscale = 4;
+  /// After the contour rule, the kept mask's boundary is refined at full resolution: GrabCut
+  /// (GC_INIT_WITH_MASK) on the kept mask's bounding box, the pixels within this many px of the
+  /// coarse boundary "probable" as the coarse labels say, the rest fixed. Range >= 0 (0: off;
+  /// off at downscale 1); default 4 = the default downscale: nearest upsampling puts the coarse
+  /// boundary up to one coarse pixel off.
+  int refine_band = 4;
+  /// GrabCut's iterations for the refinement. Range >= 1; default 1: the band is narrow and
+  /// starts from the coarse labels (a second changed no rendered scene's mask by > 0.3 %).
+  int refine_iterations = 1;
 };
 
 struct Segmentation {
