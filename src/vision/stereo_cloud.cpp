@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -143,6 +144,9 @@ void validate_stereo_cloud_options(const StereoCloudOptions& o) {
     throw InputError("roi_min_depth", "must be a positive, finite depth in metres");
   if (!(o.roi_max_depth > o.roi_min_depth) || !std::isfinite(o.roi_max_depth))
     throw InputError("roi_max_depth", "must be finite and above roi_min_depth");
+  if (!(o.max_surface_slant >= 0 && o.max_surface_slant < 90))
+    throw InputError("max_surface_slant", "must be in [0, 90) degrees (0: off)");
+  if (o.support_neighbours < 1) throw InputError("support_neighbours", "must be >= 1");
 }
 
 namespace {
@@ -156,6 +160,50 @@ std::optional<PixelRect> mask_bounding_box(const GrayImage& mask, int margin) {
   const int x1 = std::min(mask.width, box.x + box.width + margin);
   const int y1 = std::min(mask.height, box.y + box.height + margin);
   return PixelRect{x0, y0, x1 - x0, y1 - y0};
+}
+
+// Drops from `tri` the points without neighbour support (StereoCloudOptions::max_surface_slant):
+// fewer than half of the k nearest other points (in the left image, normalised coordinates) are
+// within tan(slant) * lateral + 2 sigma_z in depth. Returns how many were dropped.
+std::size_t drop_unsupported(Triangulation& tri, const StereoCalibration& c,
+                             const StereoCloudOptions& o) {
+  const std::size_t n = tri.points.size();
+  if (o.max_surface_slant <= 0 || n < 3) return 0;
+  const double tan_slant = std::tan(o.max_surface_slant * std::numbers::pi / 180.0);
+  const double f = c.M1(0, 0), fb = f * c.baseline();
+  std::vector<Vec2> xy(n);  // normalised left image coordinates
+  for (std::size_t i = 0; i < n; ++i) xy[i] = tri.points[i].head<2>() / tri.points[i].z();
+  std::vector<bool> keep(n, false);
+  std::vector<std::pair<double, std::size_t>> near;
+  for (std::size_t i = 0; i < n; ++i) {
+    near.clear();
+    for (std::size_t j = 0; j < n; ++j) {
+      const double d = (xy[i] - xy[j]).norm();
+      if (j != i && d * f > 1.0) near.push_back({d, j});  // another pixel, not a twin keypoint
+    }
+    const std::size_t k = std::min(near.size(), static_cast<std::size_t>(o.support_neighbours));
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+    std::size_t compatible = 0;
+    for (std::size_t a = 0; a < k; ++a) {
+      const double zi = tri.points[i].z(), zj = tri.points[near[a].second].z();
+      const double z = 0.5 * (zi + zj);
+      const double sigma_z = z * z / fb;  // Eq.: dz = z^2 / (f B) dd, dd = 1 px
+      compatible += std::abs(zi - zj) <= tan_slant * near[a].first * z + 2 * sigma_z;
+    }
+    keep[i] = k > 0 && 2 * compatible >= k;
+  }
+  Triangulation out;
+  out.rejected_depth = tri.rejected_depth;
+  out.rejected_reprojection = tri.rejected_reprojection;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep[i]) continue;
+    out.points.push_back(tri.points[i]);
+    out.index.push_back(tri.index[i]);
+    out.reprojection_error.push_back(tri.reprojection_error[i]);
+  }
+  const std::size_t dropped = n - out.points.size();
+  tri = std::move(out);
+  return dropped;
 }
 
 }  // namespace
@@ -205,6 +253,7 @@ StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& 
   r.timings.matching = r.match.timings.matching;
 
   t0 = Clock::now();
+  r.counts.rejected_support = drop_unsupported(r.match.triangulation, in.calibration, o);
   const Triangulation& tri = r.match.triangulation;
   r.camera_points = tri.points;
   r.cloud.points.reserve(tri.points.size());

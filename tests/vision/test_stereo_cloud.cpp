@@ -82,13 +82,14 @@ Silhouette left_labels(const io::Scene& scene, const AnyShape& shape) {
 // <= 5 mm, 95th percentile <= 2 cm, mask >= 80 % of the object's silhouette and <= 5 % of the
 // table. Measured (docs/vision.md): the masks meet theirs on 11 of 12 scenes (box_placement_8's
 // object touches the rectangle's contour band and is dropped); 10 of 12 give >= 8 points (the
-// other two show mostly plain faces), each with a median <= 4.5 mm; the 95th percentile is
-// above 2 cm on 11 of them (one or two wrong matches in clouds of 11-47 points). The test holds
-// those counts, so a regression on any scene fails it; the p95 target is not met.
+// other two show only plain faces), each with a median <= 3.3 mm; the 95th percentile is <= 2 cm
+// on 9 of them (ball_front keeps a point on the table at the ball's rim). Without the neighbour
+// support test the 95th percentile is met on 4. The test holds those counts, so a regression on
+// any scene fails it.
 TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
   const std::vector<std::string> scenes = rendered_scenes();
   ASSERT_GE(scenes.size(), 12u);
-  int enough_points = 0, median_ok = 0, p95_ok = 0, masks_ok = 0;
+  int enough_points = 0, median_ok = 0, p95_ok = 0, masks_ok = 0, p95_ok_unsupported = 0;
   for (const std::string& path : scenes) {
     SCOPED_TRACE(path);
     const io::Scene scene = io::load_scene_file(path);
@@ -126,6 +127,14 @@ TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
     ++enough_points;
     median_ok += median <= 0.005;
     p95_ok += p95 <= 0.02;
+    // Mutation: without the neighbour support test the wrong matches stay.
+    StereoCloudOptions no_support;
+    no_support.max_surface_slant = 0;
+    const StereoCloudResult u = stereo_cloud(scene, no_support);
+    EXPECT_EQ(u.counts.rejected_support, 0u);
+    EXPECT_EQ(u.counts.points, r.counts.points + r.counts.rejected_support);
+    p95_ok_unsupported +=
+        quantile(surface_distances(shape, *scene.truth, u.cloud.points), 0.95) <= 0.02;
     // The viewpoint is the left camera centre; the points are in front of it.
     ASSERT_TRUE(r.cloud.viewpoint);
     EXPECT_EQ(r.cloud.viewpoint->translation, r.left_camera.translation);
@@ -138,11 +147,14 @@ TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
     EXPECT_GT(quantile(surface_distances(shape, moved, r.cloud.points), 0.5), 0.005);
   }
   std::printf(
-      "[ measured ] of %zu scenes: masks %d, >= 8 points %d, median <= 5 mm %d, p95 <= 2 cm %d\n",
-      scenes.size(), masks_ok, enough_points, median_ok, p95_ok);
+      "[ measured ] of %zu scenes: masks %d, >= 8 points %d, median <= 5 mm %d, p95 <= 2 cm %d "
+      "(without the support test %d)\n",
+      scenes.size(), masks_ok, enough_points, median_ok, p95_ok, p95_ok_unsupported);
   EXPECT_GE(masks_ok, 11);
   EXPECT_GE(enough_points, 10);
   EXPECT_EQ(median_ok, enough_points);
+  EXPECT_GE(p95_ok, 9);
+  EXPECT_GT(p95_ok, p95_ok_unsupported);
 }
 
 TEST(RenderedScenes, WithoutSegmentationTheWholeImageIsMatched) {

@@ -85,6 +85,17 @@ struct StereoCloudOptions {
   double roi_min_depth = 0.2;
   double roi_max_depth = 1.0;
   StereoMatchOptions matching;
+  /// Neighbour support (a disparity-gradient limit, Pollard, Mayhew & Frisby 1985, in depth):
+  /// a point is kept when at least half of its `support_neighbours` nearest points in the left
+  /// image (other pixels) are depth-compatible with it, |z_i - z_j| <= tan(slant) * lateral +
+  /// 2 sigma_z, where lateral is their separation across the line of sight and sigma_z =
+  /// z^2 / (f B) * 1 px the depth change of a 1-px disparity error. A surface seen at a slant
+  /// below this angle gives neighbours that pass; a wrong match on the epipolar band puts its
+  /// point tens of centimetres off its neighbours' depth. Degrees in [0, 90); 0 turns it off;
+  /// default 75 (docs/vision.md). Off when fewer than 3 points.
+  double max_surface_slant = 75.0;
+  /// Neighbours consulted per point by the support test. Range >= 1; default 4.
+  int support_neighbours = 4;
 };
 
 /// Throws InputError(name, ...) for an option out of range.
@@ -96,6 +107,7 @@ struct StereoCloudCounts {
   std::size_t rejected_ratio = 0, rejected_left_right = 0;
   std::size_t matches = 0;
   std::size_t rejected_depth = 0, rejected_reprojection = 0;
+  std::size_t rejected_support = 0;  ///< triangulated, but dropped by the neighbour support test
   std::size_t points = 0;
 };
 
