@@ -25,6 +25,20 @@ std::string rect_text(const PixelRect& r) {
 // Samples per rectangle edge for transfer_roi (corners included).
 constexpr int kEdgeSamples = 9;
 
+// GrabCut seeds its colour models with k-means++, which draws from the calling thread's
+// cv::theRNG(): a fixed seed for the call makes a mask depend on the image alone (not on what ran
+// before in the thread), and the caller's generator is restored afterwards.
+class SeededRng {
+ public:
+  SeededRng() : saved_(cv::theRNG()) { cv::theRNG() = cv::RNG(0x5eedu); }
+  ~SeededRng() { cv::theRNG() = saved_; }
+  SeededRng(const SeededRng&) = delete;
+  SeededRng& operator=(const SeededRng&) = delete;
+
+ private:
+  cv::RNG saved_;
+};
+
 // GrabCut again at full resolution on the kept mask's bounding box (padded), initialised from
 // the mask: `refine_band` px either side of its boundary are "probably" foreground/background
 // (as the coarse labels say), the mask's core is foreground, the rest of the box background. Only
@@ -75,6 +89,7 @@ Segmentation segment_object(const ColorImage& image, const PixelRect& roi,
     throw InputError("roi", "the rectangle " + rect_text(roi) +
                                 " must be non-empty and inside the " + std::to_string(image.width) +
                                 "x" + std::to_string(image.height) + " image");
+  const SeededRng seeded;
   Segmentation s;
   s.roi = roi;
   s.mask.width = image.width;
