@@ -13,6 +13,9 @@
 //      band, rather than the contour itself, because what crosses the contour is background
 //      outside it, so GrabCut's background model learns its colours and pulls the component's
 //      edge a few pixels inside. An object crossing the contour is removed with them.
+//   3. Step 1 runs on the crop shrunk by `downscale`; the kept mask's boundary is then refined at
+//      full resolution by GrabCut (GC_INIT_WITH_MASK) on the mask's bounding box, free to move
+//      only within `refine_band` px of the coarse boundary.
 //
 // GrabCut runs on a crop of the image (the rectangle widened by `context_margin`), which gives the
 // background model the table around the rectangle and costs a fraction of the whole image.
