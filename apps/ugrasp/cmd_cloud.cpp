@@ -103,6 +103,7 @@ int run_cloud(const CloudArgs& a) {
                  {"matches", c.matches},
                  {"rejected_depth", c.rejected_depth},
                  {"rejected_reprojection", c.rejected_reprojection},
+                 {"rejected_support", c.rejected_support},
                  {"points", c.points}};
   j["timings"] = {{"segmentation", r.timings.segmentation},
                   {"features", r.timings.features},
