@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/core.hpp>
 #include <utility>
 
 #include "ugrasp/core/error.hpp"
@@ -135,11 +134,6 @@ Scene make_stereo_scene(const std::vector<EvalObject>& objects, const robot::Rob
   in.scene_file = "eval scene " + std::to_string(index);
   vision::StereoCloudOptions vo;
   vo.segmentation = true;
-  // GrabCut's k-means initialisation draws from OpenCV's thread-local cv::theRNG(), whose state
-  // would carry over from the previous scene of this thread: the cloud would then depend on
-  // which scenes ran before (a shard's). Reset it to its start-up state, so every scene sees
-  // what a fresh `ugrasp cloud` process sees.
-  cv::theRNG() = cv::RNG();
   const vision::StereoCloudResult result = vision::stereo_cloud(in, vo);
 
   s.stereo = true;
