@@ -162,14 +162,16 @@ std::optional<PixelRect> mask_bounding_box(const GrayImage& mask, int margin) {
   return PixelRect{x0, y0, x1 - x0, y1 - y0};
 }
 
-// Drops from `tri` the points without neighbour support (StereoCloudOptions::max_surface_slant):
-// fewer than half of the k nearest other points (in the left image, normalised coordinates) are
-// within tan(slant) * lateral + 2 sigma_z in depth. Returns how many were dropped.
-std::size_t drop_unsupported(Triangulation& tri, const StereoCalibration& c,
-                             const StereoCloudOptions& o) {
+}  // namespace
+
+std::size_t drop_unsupported_points(Triangulation& tri, const StereoCalibration& c,
+                                    double max_surface_slant, int neighbours) {
+  if (!(max_surface_slant >= 0 && max_surface_slant < 90))
+    throw InputError("max_surface_slant", "must be in [0, 90) degrees (0: off)");
+  if (neighbours < 1) throw InputError("support_neighbours", "must be >= 1");
   const std::size_t n = tri.points.size();
-  if (o.max_surface_slant <= 0 || n < 3) return 0;
-  const double tan_slant = std::tan(o.max_surface_slant * std::numbers::pi / 180.0);
+  if (max_surface_slant <= 0 || n < 3) return 0;
+  const double tan_slant = std::tan(max_surface_slant * std::numbers::pi / 180.0);
   const double f = c.M1(0, 0), fb = f * c.baseline();
   std::vector<Vec2> xy(n);  // normalised left image coordinates
   for (std::size_t i = 0; i < n; ++i) xy[i] = tri.points[i].head<2>() / tri.points[i].z();
@@ -181,7 +183,7 @@ std::size_t drop_unsupported(Triangulation& tri, const StereoCalibration& c,
       const double d = (xy[i] - xy[j]).norm();
       if (j != i && d * f > 1.0) near.push_back({d, j});  // another pixel, not a twin keypoint
     }
-    const std::size_t k = std::min(near.size(), static_cast<std::size_t>(o.support_neighbours));
+    const std::size_t k = std::min(near.size(), static_cast<std::size_t>(neighbours));
     std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
     std::size_t compatible = 0;
     for (std::size_t a = 0; a < k; ++a) {
@@ -205,8 +207,6 @@ std::size_t drop_unsupported(Triangulation& tri, const StereoCalibration& c,
   tri = std::move(out);
   return dropped;
 }
-
-}  // namespace
 
 StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& o) {
   validate_stereo_cloud_options(o);
@@ -253,7 +253,8 @@ StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& 
   r.timings.matching = r.match.timings.matching;
 
   t0 = Clock::now();
-  r.counts.rejected_support = drop_unsupported(r.match.triangulation, in.calibration, o);
+  r.counts.rejected_support = drop_unsupported_points(r.match.triangulation, in.calibration,
+                                                      o.max_surface_slant, o.support_neighbours);
   const Triangulation& tri = r.match.triangulation;
   r.camera_points = tri.points;
   r.cloud.points.reserve(tri.points.size());

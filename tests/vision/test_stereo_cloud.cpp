@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <variant>
 #include <vector>
@@ -171,6 +172,47 @@ TEST(RenderedScenes, WithoutSegmentationTheWholeImageIsMatched) {
   std::printf("%s without segmentation: features %zu/%zu, matches %zu, points %zu, %.3f s\n",
               scenes.front().c_str(), whole.counts.features_left, whole.counts.features_right,
               whole.counts.matches, whole.counts.points, whole.timings.total);
+}
+
+// The neighbour support test on points made here: a plane slanted by 70 deg (within the 75 deg
+// limit) keeps every point, a point 15 cm behind its neighbours is dropped, and only it (on a
+// plane that steep, 5 cm at 7 mm across the line of sight is still surface).
+TEST(StereoCloud, SupportTestDropsThePointOffItsNeighboursDepth) {
+  StereoCalibration c;
+  c.M1 << 445, 0, 320, 0, 445, 240, 0, 0, 1;
+  c.M2 = c.M1;
+  c.T = Vec3(-0.068, 0, 0);
+  c.image_width = 640;
+  c.image_height = 480;
+  const double slant = 70 * std::numbers::pi / 180;
+  const Vec3 along(std::cos(slant), 0, std::sin(slant));  // depth grows tan(70 deg) per lateral
+  Triangulation plane;
+  for (int u = -2; u <= 2; ++u)
+    for (int v = -2; v <= 2; ++v) {
+      plane.points.push_back(Vec3(0, 0, 0.47) + 0.02 * u * along + 0.02 * v * Vec3::UnitY());
+      plane.index.push_back(plane.points.size() - 1);
+      plane.reprojection_error.push_back(0.1);
+    }
+  Triangulation t = plane;
+  EXPECT_EQ(drop_unsupported_points(t, c, 75, 4), 0u);
+  EXPECT_EQ(t.points.size(), 25u);
+  const std::size_t centre = 12;
+  Triangulation bad = plane;
+  bad.points[centre] *= (0.47 + 0.15) / 0.47;  // same pixel, 15 cm deeper
+  t = bad;
+  EXPECT_EQ(drop_unsupported_points(t, c, 75, 4), 1u);
+  ASSERT_EQ(t.points.size(), 24u);
+  EXPECT_EQ(std::find(t.index.begin(), t.index.end(), centre), t.index.end());
+  // Mutations: off keeps it; a twin keypoint at the same pixel is no support.
+  t = bad;
+  EXPECT_EQ(drop_unsupported_points(t, c, 0, 4), 0u);
+  t = bad;
+  t.points.push_back(bad.points[centre]);  // a second keypoint (another orientation)
+  t.index.push_back(100);
+  t.reprojection_error.push_back(0.1);
+  EXPECT_EQ(drop_unsupported_points(t, c, 75, 4), 2u);
+  EXPECT_THROW(drop_unsupported_points(t, c, 90, 4), InputError);
+  EXPECT_THROW(drop_unsupported_points(t, c, 75, 0), InputError);
 }
 
 TEST(StereoCloud, LeftCameraPoseIsTheLeftEyeChainTip) {

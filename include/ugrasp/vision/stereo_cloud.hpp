@@ -101,6 +101,16 @@ struct StereoCloudOptions {
 /// Throws InputError(name, ...) for an option out of range.
 void validate_stereo_cloud_options(const StereoCloudOptions& options);
 
+/// The neighbour support test of StereoCloudOptions::max_surface_slant on points in the left
+/// camera frame: removes from `tri` (points, index, reprojection_error together) every point for
+/// which fewer than half of its `neighbours` nearest other points in the left image (at another
+/// pixel) satisfy |z_i - z_j| <= tan(max_surface_slant) * lateral + 2 z^2 / (f B) (f = M1(0,0),
+/// B the baseline, 1 px of disparity). Returns how many it removed; 0 with max_surface_slant 0
+/// or fewer than 3 points. Throws InputError for max_surface_slant outside [0, 90) degrees or
+/// neighbours < 1.
+std::size_t drop_unsupported_points(Triangulation& tri, const StereoCalibration& calibration,
+                                    double max_surface_slant, int neighbours);
+
 struct StereoCloudCounts {
   std::size_t features_left = 0, features_right = 0;
   std::size_t left_with_candidates = 0;  ///< left features with a right feature on the line
