@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/eval/results.hpp"
@@ -74,28 +75,36 @@ void write_plots(const EvalRun& run, const std::string& dir) {
   }
   // Mean time per stage: horizontal bars.
   {
-    const char* names[] = {"estimate", "robust plan", "best-particle plan", "check at truth"};
-    double v[4] = {0, 0, 0, 0};
+    std::vector<std::string> names = {"estimate", "robust plan", "best-particle plan",
+                                      "check at truth"};
+    std::vector<double> v(4, 0.0);
     for (const SceneRow& r : run.rows) {
       v[0] += r.estimate_seconds;
       v[1] += r.methods[0].plan_seconds;
       v[2] += r.methods[1].plan_seconds;
       v[3] += r.check_seconds;
     }
+    if (run.parameters.options.stereo) {  // rendering and the chain first, as in results.md
+      double cloud = 0.0;
+      for (const SceneRow& r : run.rows) cloud += r.cloud_seconds;
+      names.insert(names.begin(), "render + stereo");
+      v.insert(v.begin(), cloud);
+    }
     const double n = std::max<double>(1.0, double(run.rows.size()));
     double vmax = 1e-9;
     for (double& x : v) vmax = std::max(vmax, x /= n);
-    const int w = 640, h = 240, left = 170, right = 90, top = 40, row = 45;
+    const int w = 640, left = 170, right = 90, top = 40, row = 45;
+    const int h = top + row * int(v.size()) + 20;
     cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
     text(img, "mean wall time per scene and stage (s)", {20, 24});
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < int(v.size()); ++i) {
       const int y = top + i * row + 10;
-      const int len = int((w - left - right) * v[i] / vmax);
+      const int len = int((w - left - right) * v[std::size_t(i)] / vmax);
       cv::rectangle(img, {left, y}, {left + std::max(len, 1), y + row - 15},
                     cv::Scalar(120, 150, 60), cv::FILLED);
-      text(img, names[i], {10, y + 20});
+      text(img, names[std::size_t(i)], {10, y + 20});
       char buf[32];
-      std::snprintf(buf, sizeof buf, "%.2f", v[i]);
+      std::snprintf(buf, sizeof buf, "%.2f", v[std::size_t(i)]);
       text(img, buf, {left + len + 6, y + 20});
     }
     save(img, dir + "/time_per_stage.png");
