@@ -25,6 +25,8 @@ if(UGRASP_BUILD_TESTS)
     target_link_libraries(ugrasp_test_${stage} PRIVATE ugrasp::ugrasp GTest::gtest_main GTest::gmock
                                                        nlohmann_json::nlohmann_json ugrasp_warnings)
     target_compile_definitions(ugrasp_test_${stage} PRIVATE ${UGRASP_TEST_DEFS})
+    set_target_properties(ugrasp_test_${stage} PROPERTIES UNITY_BUILD ${UGRASP_UNITY_BUILD}
+                                                          UNITY_BUILD_BATCH_SIZE 4)
     if(UGRASP_BUILD_APPS)
       add_dependencies(ugrasp_test_${stage} ugrasp_cli)
     endif()

@@ -87,7 +87,7 @@ int run_calibrate(const CalibrateArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_calibrate(
     "calibrate",
     "Stereo calibration from chessboard pairs (OpenCV): prints the RMS and baseline as JSON, "
     "writes M1 D1 M2 D2 R T as OpenCV YAML/XML",

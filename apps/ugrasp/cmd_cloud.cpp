@@ -126,7 +126,7 @@ int run_cloud(const CloudArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_cloud(
     "cloud",
     "Object point cloud from the scene's stereo pair (GrabCut, SIFT/ORB/AKAZE epipolar matching, "
     "triangulation) in the world frame, with the viewpoint recorded",

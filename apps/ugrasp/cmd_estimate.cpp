@@ -196,7 +196,7 @@ int run_estimate(const EstimateArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_estimate(
     "estimate",
     "Pose distribution of a known object from a sparse cloud (Scaling Series particle filter)",
     [](CLI::App& app) -> RunFn {

@@ -88,7 +88,7 @@ int run_fk(const FkArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_fk(
     "fk", "Forward kinematics: the tip pose of a robot chain for given joints",
     [](CLI::App& app) -> RunFn {
       auto args = std::make_shared<FkArgs>();

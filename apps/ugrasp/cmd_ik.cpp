@@ -87,7 +87,7 @@ int run_ik(const IkArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_ik(
     "ik", "Inverse kinematics: joint solutions of a robot chain for a tip pose",
     [](CLI::App& app) -> RunFn {
       auto args = std::make_shared<IkArgs>();

@@ -46,7 +46,7 @@ int run_render(const RenderArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_render(
     "render",
     "Render a scene's stereo pair (ray casting through the robot's eye cameras): writes "
     "left.png, right.png, calib.yaml and scene.yaml into a directory",

@@ -155,7 +155,7 @@ int run_synth(const SynthArgs& a) {
   return 0;
 }
 
-CommandRegistration reg(
+CommandRegistration reg_synth(
     "synth",
     "Synthetic sparse, noisy, non-uniform cloud of a known object at a known pose, with truth",
     [](CLI::App& app) -> RunFn {

@@ -8,7 +8,7 @@
 
 namespace ugrasp::cli {
 namespace {
-CommandRegistration reg(
+CommandRegistration reg_version(
     "version", "Print version information as JSON",
     [](CLI::App&) -> RunFn {
       return [] {

@@ -18,6 +18,7 @@
 
 #include "cli/cli_run.hpp"
 #include "grasp/grasp_test_util.hpp"
+#include "plan/plan_test_util.hpp"
 #include "ugrasp/estimate/particles_file.hpp"
 #include "ugrasp/estimate/representatives.hpp"
 #include "ugrasp/plan/reach_cost.hpp"
@@ -33,7 +34,7 @@ namespace fs = std::filesystem;
 const std::string kData = UGRASP_DATA_DIR;
 const std::string kBox = kData + "/objects/box.yaml";
 const std::string kScene = kData + "/scenes/box_front.yaml";
-const std::vector<double> kStart{0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0};
+using test::kStart;
 
 std::string path(const std::string& name) {
   return ugrasp::test::test_dir("ugrasp_cli_plan") + "/" + name;

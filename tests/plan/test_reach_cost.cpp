@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "grasp/grasp_test_util.hpp"
+#include "plan/plan_test_util.hpp"
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/io/mesh_file.hpp"
 #include "ugrasp/plan/reach_cost.hpp"
@@ -22,7 +23,7 @@ namespace {
 using grasp::test::icub;
 using robot::JointVector;
 
-const robot::KinematicChain& arm() { return icub().chain("right_arm"); }
+using test::arm;
 const robot::Hand& hand() { return icub().hand("right_hand"); }
 JointVector open_motors() { return hand().posture(hand().grasp()->open); }
 

@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "grasp/grasp_test_util.hpp"
+#include "plan/plan_test_util.hpp"
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/core/parallel.hpp"
 #include "ugrasp/core/random.hpp"
@@ -23,11 +24,10 @@ namespace {
 using robot::JointVector;
 using ::testing::HasSubstr;
 
-const robot::KinematicChain& arm() { return grasp::test::icub().chain("right_arm"); }
+using test::arm;
+using test::kStart;
 
-// data/scenes/box_front.yaml's start joints and table. At the start the palm is at
-// (-0.30, 0.20, 0.025), fingers forward (-x), palm facing -y.
-const std::vector<double> kStart{0, 0, 0, -0.52, 0.52, 0, 0.79, 0, 0, 0};
+// data/scenes/box_front.yaml's table.
 const grasp::EnvironmentBox kTable{"table", Pose(Quat::Identity(), Vec3(-0.45, 0.0, -0.165)),
                                    Vec3(0.6, 1.2, 0.03)};
 

@@ -12,20 +12,16 @@
 #include "cli/cli_run.hpp"
 #include "ugrasp/vision/calibration.hpp"
 #include "ugrasp/vision/image.hpp"
+#include "vision/opencv_samples.hpp"
 
 namespace ugrasp::vision {
 namespace {
 
 namespace fs = std::filesystem;
-using test::run_cli;
+using ugrasp::test::run_cli;
 
-const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
-
-std::string image(const char* side, int i) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%s%02d.jpg", side, i);
-  return kData + buf;
-}
+using test::image;
+using test::kData;
 
 // "--left L... --right R..." for the given pair numbers.
 std::string pair_args(const std::vector<int>& ids) {

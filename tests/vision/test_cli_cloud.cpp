@@ -18,7 +18,7 @@ namespace ugrasp::vision {
 namespace {
 
 namespace fs = std::filesystem;
-using test::run_cli;
+using ugrasp::test::run_cli;
 
 // A rendered scene on which the chain finds points (docs/vision.md, measured table).
 const fs::path kScene = fs::path(UGRASP_DATA_DIR) / "scenes" / "box_placement_5" / "scene.yaml";
@@ -59,7 +59,7 @@ class CliCloud : public testing::Test {
     return p;
   }
   // Runs `cloud` on `scene` with -o and --debug in the temp dir; checks nothing was written.
-  test::CliRun run_failing(const std::string& scene, int code) {
+  ugrasp::test::CliRun run_failing(const std::string& scene, int code) {
     const auto r = run_cli("cloud --scene '" + scene + "' -o '" + (dir_ / "out.ply").string() +
                            "' --debug '" + (dir_ / "dbg").string() + "'");
     EXPECT_EQ(r.code, code) << r.err;

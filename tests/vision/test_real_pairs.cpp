@@ -16,22 +16,18 @@
 #include "ugrasp/vision/chessboard.hpp"
 #include "ugrasp/vision/stereo_matching.hpp"
 #include "ugrasp/vision/triangulation.hpp"
+#include "vision/opencv_samples.hpp"
 
 namespace ugrasp::vision {
 namespace {
 
-const std::string kData = "/usr/share/doc/opencv-doc/examples/data/";
+using test::image;
+using test::kData;
 // Baseline measured by this calibration (all 13 pairs, 25 mm squares); the tests require 2 %.
 constexpr double kMeasuredBaseline = 0.08319;
 // The pair for the strict checks (every neighbour within 2 %, the SIFT statistics). The corner
 // checks also run on all 13 pairs with the tolerances that hold on every one (docs/vision.md).
 constexpr int kPair = 3;
-
-std::string image(const char* side, int i) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%s%02d.jpg", side, i);
-  return kData + buf;
-}
 
 std::vector<int> pair_ids() {
   std::vector<int> ids;
