@@ -20,6 +20,19 @@ std::string number(double x) {
 
 }  // namespace
 
+Vec3 symmetric_centre(const Vec3& box_centre, const Symmetry& symmetry) {
+  if (symmetry.isotropic) return Vec3::Zero();
+  // The group average Σ g·c / |G| is fixed by every element of the finite group.
+  Vec3 c = box_centre;
+  if (symmetry.rotations.size() > 1) {
+    c = Vec3::Zero();
+    for (const Quat& g : symmetry.rotations) c += g * box_centre;
+    c /= static_cast<double>(symmetry.rotations.size());
+  }
+  if (symmetry.axis) c = *symmetry.axis * symmetry.axis->dot(c);  // onto the continuous axis
+  return c;
+}
+
 double largest_noise_std(const SensorNoise& n) {
   if (n.covariance)
     return std::sqrt(Eigen::SelfAdjointEigenSolver<Mat3>(*n.covariance).eigenvalues().maxCoeff());
@@ -47,6 +60,23 @@ std::vector<Vec3> prepare_cloud(const std::vector<Vec3>& points, const EstimateO
   ThinnedCloud thin = thin_cloud(off, options.thinning.max_points);
   out.thinned = thin.thinned;
   return std::move(thin.points);
+}
+
+void centre_to_model_frame(PoseEstimate& out, const Vec3& centre) {
+  ScalingSeriesResult& series = out.series;
+  for (Particle& p : series.particles) p.pose = centre_to_model(p.pose, centre);
+  series.best.pose = centre_to_model(series.best.pose, centre);
+  for (Pose& x : series.support_centres) x = centre_to_model(x, centre);
+  ParticleAnalysis& a = out.analysis;
+  for (ParticleCluster& c : a.clusters) c.mean = centre_to_model(c.mean, centre);
+  for (SummaryMode& m : a.summary.modes) m.mean = centre_to_model(m.mean, centre);
+  // t_model = t − R·c with R = exp([ω]×)·R̄: δt_model = δt + [R̄c]×·ω to first order, so the
+  // covariance in (x, y, z, rx, ry, rz) maps by J = [[I, [R̄c]×], [0, I]].
+  Mat6 jacobian = Mat6::Identity();
+  jacobian.block<3, 3>(0, 3) = skew(a.mean.rotation * centre);
+  a.covariance = jacobian * a.covariance * jacobian.transpose();
+  a.position_covariance = a.covariance.block<3, 3>(0, 0);
+  a.mean = centre_to_model(a.mean, centre);
 }
 
 void apply_fit_verdict(PoseEstimate& out) {

@@ -253,6 +253,9 @@ void validate(const AnalysisParams& p) {
     fail("negligible_weight must be in [0, 0.01]");
   if (!(p.symmetry_axis_tolerance > 0.0 && p.symmetry_axis_tolerance <= 0.5 * kPi))
     fail("symmetry_axis_tolerance must be in (0, pi/2]");
+  if (!(p.summary_weight > 0.0 && p.summary_weight <= 1.0))
+    fail("summary_weight must be in (0, 1]");
+  if (p.max_summary_modes < 1) fail("max_summary_modes must be >= 1");
   if (!(p.readiness.max_position_std > 0.0)) fail("readiness.max_position_std must be > 0");
   if (!(p.readiness.max_second_orientation_std > 0.0))
     fail("readiness.max_second_orientation_std must be > 0");
@@ -492,6 +495,47 @@ ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const
   }
   rd.ready = out.symmetric && position_ok && orientation_ok;
   rd.reason = (rd.ready ? "ready: " : "not ready: ") + why;
+  out.summary =
+      summarize_modes(particles, out, symmetry, params.summary_weight, params.max_summary_modes);
+  return out;
+}
+
+ModeSummary summarize_modes(const std::vector<Particle>& particles,
+                            const ParticleAnalysis& analysis, const Symmetry& symmetry,
+                            double summary_weight, std::size_t max_modes) {
+  ModeSummary out;
+  const std::vector<ParticleCluster>& clusters = analysis.clusters;  // heaviest first
+  double held = 0.0;
+  std::size_t listed = 0;
+  while (listed < clusters.size() && listed < max_modes && held < summary_weight)
+    held += clusters[listed++].weight;
+  std::vector<std::vector<std::size_t>> members(listed);
+  for (std::size_t i = 0; i < analysis.cluster_of.size(); ++i) {
+    const int c = analysis.cluster_of[i];
+    if (c >= 0 && static_cast<std::size_t>(c) < listed)
+      members[static_cast<std::size_t>(c)].push_back(i);
+    else
+      ++out.rest_particles;
+  }
+  double listed_weight = 0.0;
+  for (std::size_t c = 0; c < listed; ++c) {
+    SummaryMode m;
+    m.cluster = c;
+    m.size = clusters[c].size;
+    m.weight = clusters[c].weight;
+    m.mean = clusters[c].mean;
+    m.kept = clusters[c].kept;
+    if (!members[c].empty()) {
+      const WeightedStats st = weighted_stats(particles, members[c], symmetry);
+      Mat3 axes;
+      principal_axes(st.position_cov, m.position_std, axes);
+      principal_axes(st.orientation_cov, m.orientation_std, axes);
+    }
+    listed_weight += m.weight;
+    out.modes.push_back(m);
+  }
+  out.rest_clusters = clusters.size() - listed;
+  out.rest_weight = std::max(0.0, 1.0 - listed_weight);
   return out;
 }
 

@@ -153,6 +153,8 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   const AnalysisParams& ap = o.analysis;
   par["analysis"] = {{"link_radius", ap.link_radius},
                      {"min_cluster_weight", ap.min_cluster_weight},
+                     {"summary_weight", ap.summary_weight},
+                     {"max_summary_modes", ap.max_summary_modes},
                      {"negligible_weight", ap.negligible_weight},
                      {"symmetry_axis_tolerance", ap.symmetry_axis_tolerance},
                      {"max_position_std", ap.readiness.max_position_std},
@@ -206,6 +208,25 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   }
   j["clusters"] = std::move(clusters);
   j["symmetric_clusters"] = an.symmetric;
+  // The clusters a person reads: the heaviest holding 99 % of the weight (at most 10), the rest
+  // summed (ModeSummary, docs/estimate.md "Modes").
+  json modes = json::array();
+  for (const SummaryMode& m : an.summary.modes) {
+    json e = {{"cluster", m.cluster},
+              {"size", m.size},
+              {"weight", m.weight},
+              {"mean", pose(m.mean)},
+              {"kept", m.kept}};
+    e["position_std"] = vec(m.position_std);
+    e["orientation_std"] = vec(m.orientation_std);
+    modes.push_back(std::move(e));
+  }
+  j["modes"] = {{"summary_weight", o.analysis.summary_weight},
+                {"listed", std::move(modes)},
+                {"rest",
+                 {{"clusters", an.summary.rest_clusters},
+                  {"particles", an.summary.rest_particles},
+                  {"weight", an.summary.rest_weight}}}};
   j["kept_weight"] = an.kept_weight;
 
   const PoseSpread& s = an.spread;
@@ -252,6 +273,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                  {"potential_evaluations", sr.potential_evaluations},
                  {"iterations", std::move(trace)}};
   j["final_radius"] = radius(sr.final_radius);
+  j["model_centre"] = vec(est.model_centre);
   j["rotation_fold"] = fold_name(sr.fold);
   j["support_balls"] = sr.support_centres.size();
   j["cap_hit"] = sr.cap_hit;

@@ -2,7 +2,9 @@
 // the scene's table and obstacles and thin a dense cloud (cloud_prior.hpp), run the Scaling
 // Series with the likelihood of Eq. (4)–(6) (poses through the scene's boxes get no weight),
 // analyse the particle set (§3.3) and test the best particle's fit (goodness_of_fit.hpp): a
-// failed fit is never ready to grasp.
+// failed fit is never ready to grasp. Poses are sampled and measured about the model's centre
+// and reported in the model's own frame (centred_shape.hpp), so a mesh whose origin lies far
+// from its geometry is still inside V_0.
 //
 //   ugrasp::estimate::EstimateOptions opt;           // Appendix A defaults
 //   auto est = ugrasp::estimate::estimate_pose(box, cloud.points, viewpoint, opt);
@@ -19,6 +21,7 @@
 
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/core/point_set.hpp"
+#include "ugrasp/estimate/centred_shape.hpp"
 #include "ugrasp/estimate/cloud_prior.hpp"
 #include "ugrasp/estimate/goodness_of_fit.hpp"
 #include "ugrasp/estimate/likelihood.hpp"
@@ -50,6 +53,9 @@ struct PoseEstimate {
   std::size_t kept_points = 0;
   /// The goodness-of-fit verdict on the best particle (consistent unless it failed).
   FitVerdict fit;
+  /// The model's centre c in its frame (centred_shape.hpp): the poses were sampled about it and
+  /// converted to the model's frame, X_model = X_centre · T(−c). Zero for a centred model.
+  Vec3 model_centre = Vec3::Zero();
   double analysis_seconds = 0.0;
 };
 
@@ -78,16 +84,13 @@ std::vector<Vec3> prepare_cloud(const std::vector<Vec3>& points, const EstimateO
 void apply_fit_verdict(PoseEstimate& out);
 }  // namespace detail
 
-/// Scaling Series + analysis for `shape` (in its own frame) and `cloud` (world frame).
-template <Shape S, PointSet C>
-PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint,
-                           const EstimateOptions& options = {},
-                           const ProgressFunction& progress = {}) {
-  std::vector<Vec3> points(point_count(cloud));
-  for (std::size_t i = 0; i < points.size(); ++i) points[i] = point_at(cloud, i);
-  validate_estimate_input(points, viewpoint, options);
-  PoseEstimate out;
-  points = detail::prepare_cloud(points, options, out);
+namespace detail {
+/// Steps 3–5 of estimate_pose for `shape` (the model, or the model seen from its centre) on the
+/// prepared `points`; fills `out`. Poses are of `shape`'s frame.
+template <Shape S>
+void estimate_in_frame(const S& shape, std::vector<Vec3> points, const Vec3& viewpoint,
+                       const EstimateOptions& options, const ProgressFunction& progress,
+                       PoseEstimate& out) {
   const PointCloudLikelihood<S> likelihood(shape, std::move(points), viewpoint, options.likelihood);
   out.points = likelihood.point_count();
   out.kept_points = likelihood.kept_count();
@@ -118,8 +121,41 @@ PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint
   out.fit = fit_verdict(out.series.best.pose, e, likelihood.kept_count(), likelihood.points(),
                         shape.bounding_radius(), largest_noise_std(options.likelihood.noise),
                         options.fit);
-  detail::apply_fit_verdict(out);
+  apply_fit_verdict(out);
   out.analysis_seconds = monotonic_seconds() - t0;
+}
+
+/// Every pose of `out` (particles, best, support centres, cluster means, the mean and its
+/// covariance) from the centre frame to the model frame, X · T(−centre) (centred_shape.hpp).
+/// The spread's principal axes and the readiness stay those of the centre, the object's
+/// physical position.
+void centre_to_model_frame(PoseEstimate& out, const Vec3& centre);
+}  // namespace detail
+
+/// Scaling Series + analysis for `shape` (in its own frame) and `cloud` (world frame). The
+/// poses are sampled and measured about the model's centre (centred_shape.hpp) and reported in
+/// the model's own frame; options.series.initial_centre, if given, is a pose of the model frame.
+template <Shape S, PointSet C>
+PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint,
+                           const EstimateOptions& options = {},
+                           const ProgressFunction& progress = {}) {
+  std::vector<Vec3> points(point_count(cloud));
+  for (std::size_t i = 0; i < points.size(); ++i) points[i] = point_at(cloud, i);
+  validate_estimate_input(points, viewpoint, options);
+  PoseEstimate out;
+  points = detail::prepare_cloud(points, options, out);
+  const Vec3 centre = model_centre(shape);
+  out.model_centre = centre;
+  if (centre == Vec3::Zero()) {  // the frame is the centre already: exactly as before
+    detail::estimate_in_frame(shape, std::move(points), viewpoint, options, progress, out);
+    return out;
+  }
+  EstimateOptions centred = options;
+  if (options.series.initial_centre)
+    centred.series.initial_centre = model_to_centre(*options.series.initial_centre, centre);
+  detail::estimate_in_frame(CentredShape<S>(shape, centre), std::move(points), viewpoint, centred,
+                            progress, out);
+  detail::centre_to_model_frame(out, centre);
   return out;
 }
 

@@ -89,6 +89,12 @@ struct AnalysisParams {
   /// An orientation principal axis within this angle (rad) of the continuous symmetry axis is
   /// discarded. Range (0, π/2]; default 20°.
   double symmetry_axis_tolerance = 20.0 * kPi / 180.0;
+  /// The mode summary (ModeSummary) lists the heaviest clusters that together hold this
+  /// fraction of the weight... Range (0, 1]; default 0.99.
+  double summary_weight = 0.99;
+  /// ...but at most this many of them (a broad horse posterior needs ~700 clusters for 99 %).
+  /// Range >= 1; default 10.
+  std::size_t max_summary_modes = 10;
   ReadinessThresholds readiness;
 };
 
@@ -107,6 +113,29 @@ struct ParticleCluster {
   /// Rotation (rad, modulo the continuous axis) between this cluster's mean and the heaviest
   /// cluster's mean moved by S (for another mode: the plain rotation between the means).
   double symmetry_residual = 0.0;
+};
+
+/// A cluster as a person reads it (ModeSummary).
+struct SummaryMode {
+  std::size_t cluster = 0;  // index into ParticleAnalysis::clusters
+  std::size_t size = 0;
+  double weight = 0.0;
+  Pose mean;
+  bool kept = false;
+  /// Principal standard deviations (decreasing) of its particles' positions (m) and
+  /// orientations (rad, world-frame rotation vector about its mean; 0 about a continuous axis).
+  Vec3 position_std = Vec3::Zero();
+  Vec3 orientation_std = Vec3::Zero();
+};
+
+/// The clusters that carry the weight: the heaviest ones, in decreasing weight, until they hold
+/// AnalysisParams::summary_weight of it (at most max_summary_modes), and everything else
+/// summed: the other clusters and the negligible tail (cluster −1).
+struct ModeSummary {
+  std::vector<SummaryMode> modes;
+  std::size_t rest_clusters = 0;
+  std::size_t rest_particles = 0;
+  double rest_weight = 0.0;  // 1 − Σ modes' weights, up to rounding
 };
 
 struct PoseSpread {
@@ -147,6 +176,8 @@ struct ParticleAnalysis {
   Mat6 covariance = Mat6::Zero();
   PoseSpread spread;
   Readiness readiness;
+  /// The few clusters that hold the weight (the full labelling is `clusters` and `cluster_of`).
+  ModeSummary summary;
 };
 
 /// The weighted Markley mean (eigenvector of Σ wᵢ qᵢqᵢᵀ of largest eigenvalue), sign chosen
@@ -159,6 +190,12 @@ Quat markley_mean(const std::vector<Quat>& rotations, const std::vector<double>&
 ParticleAnalysis analyze_particles(const std::vector<Particle>& particles, const Symmetry& symmetry,
                                    const PoseBallMetric& metric, const BallRadius& final_radius,
                                    const AnalysisParams& params = {});
+
+/// The mode summary of an analysed set (analyze_particles fills ParticleAnalysis::summary with
+/// it): `analysis` must be analyze_particles(particles, symmetry, ...).
+ModeSummary summarize_modes(const std::vector<Particle>& particles,
+                            const ParticleAnalysis& analysis, const Symmetry& symmetry,
+                            double summary_weight = 0.99, std::size_t max_modes = 10);
 
 /// Convenience: the same on a ScalingSeriesResult.
 ParticleAnalysis analyze_particles(const ScalingSeriesResult& result, const Symmetry& symmetry,
