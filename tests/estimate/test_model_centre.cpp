@@ -40,6 +40,45 @@ TEST(ModelCentre, FrameConversionComposesWithTheOffset) {
   }
 }
 
+// The covariance conversion J Σ Jᵀ against the empirical covariance of the same particles'
+// model-frame poses (2° orientation spread, 28 cm lever arm: first order holds to ~1 %).
+TEST(ModelCentre, CovarianceFollowsThePoseToTheModelFrame) {
+  const Vec3 c(0.25, -0.1, 0.05);
+  Rng rng(21);
+  const Pose mean_centre(rng.rotation(), Vec3(-0.35, 0.05, 0.1));
+  const int n = 20000;
+  std::vector<Vec6> dev_centre(n), dev_model(n);
+  const Pose mean_model = centre_to_model(mean_centre, c);
+  for (int k = 0; k < n; ++k) {
+    const Vec3 w(rng.normal() * 0.035, rng.normal() * 0.02, rng.normal() * 0.01);
+    const Vec3 dt(rng.normal() * 0.002, rng.normal() * 0.004, rng.normal() * 0.001);
+    const Pose x(exp_so3(w) * mean_centre.rotation, mean_centre.translation + dt);
+    dev_centre[k] << dt, w;
+    dev_model[k] << centre_to_model(x, c).translation - mean_model.translation, w;
+  }
+  auto covariance = [&](const std::vector<Vec6>& d) {
+    Vec6 m = Vec6::Zero();
+    for (const Vec6& v : d) m += v / n;
+    Mat6 cov = Mat6::Zero();
+    for (const Vec6& v : d) cov += (v - m) * (v - m).transpose() / n;
+    return cov;
+  };
+  PoseEstimate est;
+  est.analysis.mean = mean_centre;
+  est.analysis.covariance = covariance(dev_centre);
+  est.analysis.position_covariance = est.analysis.covariance.topLeftCorner<3, 3>();
+  detail::centre_to_model_frame(est, c);
+  const Mat6 empirical = covariance(dev_model);
+  std::printf("covariance J S J^T vs empirical: relative difference %.2e\n",
+              (est.analysis.covariance - empirical).norm() / empirical.norm());
+  EXPECT_LT((est.analysis.mean.translation - mean_model.translation).norm(), 1e-15);
+  EXPECT_LT((est.analysis.covariance - empirical).norm(), 0.01 * empirical.norm());
+  const Mat3 position_block = est.analysis.covariance.topLeftCorner<3, 3>();
+  EXPECT_EQ(est.analysis.position_covariance, position_block);
+  // The lever arm dominates the model origin's spread: far above the centre's 4 mm.
+  EXPECT_GT(std::sqrt(est.analysis.position_covariance.trace()), 0.008);
+}
+
 TEST(ModelCentre, CentredPrimitivesAndSymmetricCentres) {
   // Primitives are centred on their origin: c = 0 exactly, so estimate_pose uses them as they
   // are (bit-identical results).
