@@ -25,6 +25,7 @@
 
 #include "command.hpp"
 #include "ugrasp/core/error.hpp"
+#include "ugrasp/estimate/estimate.hpp"
 #include "ugrasp/estimate/particles_file.hpp"
 #include "ugrasp/io/output_file.hpp"
 #include "ugrasp/io/parse.hpp"
@@ -405,6 +406,19 @@ int run_all(RunArgs a) {
           "cloud", with_extra("cloud", {"--scene", a.scene, "-o", cloud, "--debug", "debug"})));
       if (!stages.back().stdout_text.empty())
         io::write_file_atomically("cloud.json", stages.back().stdout_text);
+      // A pair that yields fewer points than the estimate needs is a scene without a solution
+      // (exit 3, like a pair without features), not bad input: the pair itself was fine.
+      StageRun& c = stages.back();
+      if (c.exit_code == 0) {
+        const auto points =
+            ordered_json::parse(c.stdout_text)["counts"]["points"].get<std::size_t>();
+        if (points < estimate::kMinimumPoints) {
+          c.exit_code = 3;
+          c.message = "too few points: " + std::to_string(points) +
+                      ", the pose estimate needs at least " +
+                      std::to_string(estimate::kMinimumPoints);
+        }
+      }
     } else {
       cloud = "cloud" + fs::path(a.cloud).extension().string();
       fs::copy_file(a.cloud, cloud);

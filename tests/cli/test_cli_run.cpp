@@ -178,6 +178,22 @@ TEST(CliRun, NoSolutionStopsTheChainAndKeepsWhatWasMade) {
   EXPECT_FALSE(fs::exists(out + "/path.json"));
 }
 
+TEST(CliRun, PairWithTooFewPointsIsNoSolutionNotBadInput) {
+  // box_placement_7's printed faces are edge-on: its pair triangulates to 2 points, fewer than
+  // the estimate needs. The pair is not bad input: exit 3 at the cloud stage, the cloud kept.
+  const std::string out = test_dir("ugrasp_run") + "/too_few";
+  const auto r = run_cli("run '" + std::string(UGRASP_DATA_DIR) +
+                         "/scenes/box_placement_7/scene.yaml' --no-pictures -o '" + out + "'");
+  ASSERT_EQ(r.code, 3) << r.err;
+  const json s = read_json(out + "/summary.json");
+  EXPECT_EQ(s["stopped_at"], "cloud");
+  EXPECT_NE(s["stages"].back()["no_solution"].get<std::string>().find("too few points: 2"),
+            std::string::npos)
+      << s["stages"].back().dump();
+  EXPECT_TRUE(fs::exists(out + "/cloud.ply"));
+  EXPECT_FALSE(fs::exists(out + "/particles.json"));
+}
+
 TEST(CliRun, BadInputExitsTwoNamingTheCulpritAndLeavesNothing) {
   const std::string dir = test_dir("ugrasp_run") + "/bad";
   fs::create_directories(dir);
