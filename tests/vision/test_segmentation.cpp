@@ -13,6 +13,7 @@
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/vision/image.hpp"
 #include "ugrasp/vision/segmentation.hpp"
+#include "vision/vision_test_util.hpp"
 
 namespace ugrasp::vision {
 namespace {
@@ -166,17 +167,9 @@ TEST(Segmentation, RejectsBadRectanglesAndOptions) {
   }
 }
 
-// Parallel cameras, right camera 68 mm to the right: a point at depth z moves by f·B/z to the
-// left in the right image.
-StereoCalibration parallel_pair() {
-  StereoCalibration c;
-  c.M1 << 445, 0, 320, 0, 445, 240, 0, 0, 1;
-  c.M2 = c.M1;
-  c.T = Vec3(-0.068, 0, 0);
-  c.image_width = 640;
-  c.image_height = 480;
-  return c;
-}
+// Parallel cameras (vision_test_util.hpp): a point at depth z moves by f·B/z to the left in the
+// right image.
+using test::parallel_pair;
 
 TEST(TransferRoi, SpansTheDisparityRange) {
   const StereoCalibration c = parallel_pair();

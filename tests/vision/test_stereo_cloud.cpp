@@ -22,6 +22,7 @@
 #include "ugrasp/render/renderer.hpp"
 #include "ugrasp/robot/model.hpp"
 #include "ugrasp/vision/stereo_cloud.hpp"
+#include "vision/vision_test_util.hpp"
 
 namespace ugrasp::vision {
 namespace {
@@ -178,12 +179,7 @@ TEST(RenderedScenes, WithoutSegmentationTheWholeImageIsMatched) {
 // limit) keeps every point, a point 15 cm behind its neighbours is dropped, and only it (on a
 // plane that steep, 5 cm at 7 mm across the line of sight is still surface).
 TEST(StereoCloud, SupportTestDropsThePointOffItsNeighboursDepth) {
-  StereoCalibration c;
-  c.M1 << 445, 0, 320, 0, 445, 240, 0, 0, 1;
-  c.M2 = c.M1;
-  c.T = Vec3(-0.068, 0, 0);
-  c.image_width = 640;
-  c.image_height = 480;
+  const StereoCalibration c = test::parallel_pair();
   const double slant = 70 * std::numbers::pi / 180;
   const Vec3 along(std::cos(slant), 0, std::sin(slant));  // depth grows tan(70 deg) per lateral
   Triangulation plane;
