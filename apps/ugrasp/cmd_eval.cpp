@@ -1,6 +1,7 @@
 // `ugrasp eval`: the paper's comparison (§5.2, §5.5) as a seeded, shardable benchmark
-// (include/ugrasp/eval/*.hpp, docs/eval.md). Robust (Eq. 7 over the particles) against
-// best-particle (the best grasp at the best particle) on the same synthetic scenes, each
+// (include/ugrasp/eval/*.hpp, docs/eval.md). Robust (Eq. 7 over the particles) against two
+// single estimates -- best-particle (the best grasp at the best particle) and icp (the best grasp
+// at the pose ICP registers from the cloud's barycentre) -- on the same synthetic scenes, each
 // method's top grasp executed at the true pose. With --stereo the clouds come from rendered stereo
 // pairs through the perception chain (eval/stereo_scene.hpp) instead of synth.
 //
@@ -117,8 +118,9 @@ int run_eval(const EvalArgs& a, bool merge_given, const std::vector<std::string>
       if (r.too_few_points)
         std::cerr << "too few points\n";
       else
-        std::cerr << "robust " << verdict(r.methods[0]) << ", best-particle "
-                  << verdict(r.methods[1]) << "\n";
+        std::cerr << "robust " << verdict(r.methods[eval::kRobust]) << ", best-particle "
+                  << verdict(r.methods[eval::kBestParticle]) << ", icp "
+                  << verdict(r.methods[eval::kIcp]) << "\n";
     }
   }
   eval::write_run(run, a.output, canonical_command(p, shard));
@@ -127,8 +129,8 @@ int run_eval(const EvalArgs& a, bool merge_given, const std::vector<std::string>
 
 CommandRegistration reg_eval(
     "eval",
-    "Robust (Eq. 7) vs best-particle grasping on seeded synthetic (or, --stereo, rendered "
-    "stereo) scenes, executed at the true pose; shardable (--shard K/N, --merge)",
+    "Robust (Eq. 7) vs best-particle and ICP grasping on seeded synthetic (or, --stereo, "
+    "rendered stereo) scenes, executed at the true pose; shardable (--shard K/N, --merge)",
     [](CLI::App& app) -> RunFn {
       auto args = std::make_shared<EvalArgs>();
       auto* scenes = app.add_option("--scenes", args->scenes, "Scenes before sharding, >= 1 (200)");

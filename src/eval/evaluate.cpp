@@ -5,6 +5,7 @@
 
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/estimate/estimate.hpp"
+#include "ugrasp/eval/icp.hpp"
 #include "ugrasp/eval/stereo_scene.hpp"
 #include "ugrasp/grasp/grasp_planner.hpp"
 #include "ugrasp/shape/symmetry.hpp"
@@ -18,6 +19,7 @@ void validate(const EvalOptions& o) {
     throw InputError("options", "coverage_translation: must be > 0");
   if (!(o.coverage_rotation > 0.0 && std::isfinite(o.coverage_rotation)))
     throw InputError("options", "coverage_rotation: must be > 0");
+  validate(o.icp);
 }
 
 Scene make_eval_scene(const EvalContext& ctx, std::uint64_t seed, int index,
@@ -73,7 +75,17 @@ SceneRow evaluate_scene(const EvalContext& ctx, const Scene& scene, const EvalOp
       break;
     }
 
-  // 2. Each method's plan on the same problem, its top grasp executed at the truth.
+  // 2. The ICP baseline's single estimate from the same cloud (§5.2).
+  t0 = estimate::monotonic_seconds();
+  const IcpResult icp = icp_pose(obj.shape, scene.cloud, options.icp);
+  row.icp_seconds = estimate::monotonic_seconds() - t0;
+  row.icp_rounds = icp.rounds;
+  row.icp_translation_error = (icp.pose.translation - scene.truth.translation).norm();
+  row.icp_rotation_error =
+      rotation_error_modulo_symmetry(icp.pose.rotation, scene.truth.rotation, sym);
+
+  // 3. Each method's plan, its top grasp executed at the truth. Robust and best-particle share
+  // the problem (so the candidates); ICP's is the same with its pose as the only particle.
   const grasp::GraspProblem problem{.robot = ctx.robot,
                                     .arm_chain = ctx.arm_chain,
                                     .hand = ctx.hand,
@@ -82,18 +94,21 @@ SceneRow evaluate_scene(const EvalContext& ctx, const Scene& scene, const EvalOp
                                     .most_likely = best,
                                     .environment = {ctx.scenes.workspace.table},
                                     .start_joints = ctx.scenes.workspace.start_joints};
+  grasp::GraspProblem icp_problem = problem;
+  icp_problem.particles = {estimate::Particle{.pose = icp.pose, .weight = 1.0}};
+  icp_problem.most_likely = icp.pose;
   const grasp::GraspSimulator at_truth(ctx.robot->hand(ctx.hand), obj.shape,
                                        {ctx.scenes.workspace.table});
   for (int m = 0; m < kMethodCount; ++m) {
     grasp::GraspPlannerOptions po;
     po.threads = options.threads;
     po.representatives.count = options.representatives;
-    po.mode = m == 0 ? grasp::ScoreMode::kRobust : grasp::ScoreMode::kBestParticle;
-    const grasp::GraspPlan plan = grasp::plan_grasps(problem, po);
+    po.mode = m == kRobust ? grasp::ScoreMode::kRobust : grasp::ScoreMode::kBestParticle;
+    const grasp::GraspPlan plan = grasp::plan_grasps(m == kIcp ? icp_problem : problem, po);
     MethodOutcome& out = row.methods[std::size_t(m)];
     out.plan_seconds = plan.seconds;
     out.failed = grasp::to_string(grasp::GraspTest::kNone);
-    if (m == 0) row.scored = plan.counts.scored;
+    if (m == kRobust) row.scored = plan.counts.scored;
     if (plan.grasps.empty()) continue;
     const grasp::Grasp& top = plan.grasps.front();
     out.has_grasp = true;

@@ -16,7 +16,8 @@ namespace ugrasp::eval::detail {
 namespace {
 
 const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200);
-const cv::Scalar kColours[kMethodCount] = {cv::Scalar(180, 90, 20), cv::Scalar(40, 40, 210)};
+const cv::Scalar kColours[kMethodCount] = {cv::Scalar(180, 90, 20), cv::Scalar(40, 40, 210),
+                                           cv::Scalar(40, 160, 40)};
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.5) {
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, kBlack, 1, cv::LINE_AA);
@@ -41,7 +42,7 @@ void write_plots(const EvalRun& run, const std::string& dir) {
     }
     text(img, "success at the true pose vs point count (95% Wilson)", {left, 24});
     const auto bins = point_bins(run.parameters.options.stereo);
-    const int group = pw / int(bins.size()), bar = group / 4;
+    const int group = pw / int(bins.size()), bar = group / (kMethodCount + 1);
     for (std::size_t b = 0; b < bins.size(); ++b) {
       const auto [lo, hi] = bins[b];
       int n = 0;
@@ -51,7 +52,7 @@ void write_plots(const EvalRun& run, const std::string& dir) {
           ++n;
           for (int m = 0; m < kMethodCount; ++m) k[m] += r.methods[m].success;
         }
-      const int x0 = left + int(b) * group + group / 4;
+      const int x0 = left + int(b) * group + bar / 2;
       for (int m = 0; m < kMethodCount; ++m) {
         const double rate = n ? double(k[m]) / n : 0.0;
         const int x = x0 + m * bar;
@@ -67,22 +68,24 @@ void write_plots(const EvalRun& run, const std::string& dir) {
       text(img, range + " (n=" + std::to_string(n) + ")", {x0 - 10, h - bottom + 20}, 0.45);
     }
     for (int m = 0; m < kMethodCount; ++m) {
-      cv::rectangle(img, {left + 10 + 200 * m, h - 25}, {left + 24 + 200 * m, h - 11}, kColours[m],
+      cv::rectangle(img, {left + 10 + 180 * m, h - 25}, {left + 24 + 180 * m, h - 11}, kColours[m],
                     cv::FILLED);
-      text(img, kMethodNames[m], {left + 30 + 200 * m, h - 13});
+      text(img, kMethodNames[m], {left + 30 + 180 * m, h - 13});
     }
     save(img, dir + "/success_vs_points.png");
   }
   // Mean time per stage: horizontal bars.
   {
     std::vector<std::string> names = {"estimate", "robust plan", "best-particle plan",
-                                      "check at truth"};
-    std::vector<double> v(4, 0.0);
+                                      "icp",      "icp plan",    "check at truth"};
+    std::vector<double> v(names.size(), 0.0);
     for (const SceneRow& r : run.rows) {
       v[0] += r.estimate_seconds;
-      v[1] += r.methods[0].plan_seconds;
-      v[2] += r.methods[1].plan_seconds;
-      v[3] += r.check_seconds;
+      v[1] += r.methods[kRobust].plan_seconds;
+      v[2] += r.methods[kBestParticle].plan_seconds;
+      v[3] += r.icp_seconds;
+      v[4] += r.methods[kIcp].plan_seconds;
+      v[5] += r.check_seconds;
     }
     if (run.parameters.options.stereo) {  // rendering and the chain first, as in results.md
       double cloud = 0.0;

@@ -102,9 +102,11 @@ Summary summarize(std::vector<double> v) {
 // Counts over a subset of rows.
 struct Tally {
   int scenes = 0, covered = 0, robust_only = 0, best_only = 0;
-  int too_few_points = 0;  ///< stereo rows without an estimate, not in `scenes`
+  int robust_not_icp = 0, icp_only = 0;  ///< robust vs ICP: robust only, ICP only
+  int too_few_points = 0;                ///< stereo rows without an estimate, not in `scenes`
   std::array<int, kMethodCount> successes{}, no_grasp{};
-  std::vector<double> translation, rotation;
+  std::vector<double> translation, rotation;          ///< the best particle's errors
+  std::vector<double> icp_translation, icp_rotation;  ///< ICP's
 };
 template <class Pred>
 Tally tally(const std::vector<SceneRow>& rows, Pred keep) {
@@ -121,10 +123,16 @@ Tally tally(const std::vector<SceneRow>& rows, Pred keep) {
       t.successes[m] += r.methods[m].success;
       t.no_grasp[m] += !r.methods[m].has_grasp;
     }
-    t.robust_only += r.methods[0].success && !r.methods[1].success;
-    t.best_only += r.methods[1].success && !r.methods[0].success;
+    const bool robust = r.methods[kRobust].success, best = r.methods[kBestParticle].success,
+               icp = r.methods[kIcp].success;
+    t.robust_only += robust && !best;
+    t.best_only += best && !robust;
+    t.robust_not_icp += robust && !icp;
+    t.icp_only += icp && !robust;
     t.translation.push_back(r.translation_error);
     t.rotation.push_back(r.rotation_error);
+    t.icp_translation.push_back(r.icp_translation_error);
+    t.icp_rotation.push_back(r.icp_rotation_error);
   }
   return t;
 }
@@ -143,9 +151,18 @@ ordered_json tally_json(const Tally& t) {
   j["paired"] = {{"robust_only", t.robust_only},
                  {"best_particle_only", t.best_only},
                  {"sign_test_p", sign_test_p(t.robust_only, t.best_only)}};
-  const Summary tr = summarize(t.translation), ro = summarize(t.rotation);
-  j["pose_error"] = {{"translation_m", {{"median", tr.median}, {"p90", tr.p90}, {"mean", tr.mean}}},
-                     {"rotation_rad", {{"median", ro.median}, {"p90", ro.p90}, {"mean", ro.mean}}}};
+  j["paired_icp"] = {{"robust_only", t.robust_not_icp},
+                     {"icp_only", t.icp_only},
+                     {"sign_test_p", sign_test_p(t.robust_not_icp, t.icp_only)}};
+  auto errors_json = [](const std::vector<double>& translation,
+                        const std::vector<double>& rotation) {
+    const Summary tr = summarize(translation), ro = summarize(rotation);
+    return ordered_json{
+        {"translation_m", {{"median", tr.median}, {"p90", tr.p90}, {"mean", tr.mean}}},
+        {"rotation_rad", {{"median", ro.median}, {"p90", ro.p90}, {"mean", ro.mean}}}};
+  };
+  j["pose_error"] = errors_json(t.translation, t.rotation);  // the best particle's
+  j["icp_pose_error"] = errors_json(t.icp_translation, t.icp_rotation);
   j["coverage"] = {
       {"covered", t.covered},
       {"scenes", t.scenes},
@@ -177,6 +194,8 @@ std::vector<Stage> stages(bool stereo) {
   s.push_back(Stage{"robust plan", [](const SceneRow& r) { return r.methods[0].plan_seconds; }});
   s.push_back(
       Stage{"best-particle plan", [](const SceneRow& r) { return r.methods[1].plan_seconds; }});
+  s.push_back(Stage{"icp", [](const SceneRow& r) { return r.icp_seconds; }});
+  s.push_back(Stage{"icp plan", [](const SceneRow& r) { return r.methods[2].plan_seconds; }});
   s.push_back(Stage{"check at truth", [](const SceneRow& r) { return r.check_seconds; }});
   return s;
 }
@@ -192,25 +211,30 @@ double mean_seconds(const std::vector<SceneRow>& rows, const Stage& s) {
 std::string rows_csv(const EvalRun& run) {
   std::ostringstream o;
   o << "index,object,rest,points,outliers,sigma_mm,outlier_fraction,particles,"
-       "translation_error_mm,rotation_error_deg,covered,scored";
+       "translation_error_mm,rotation_error_deg,covered,scored,icp_translation_error_mm,"
+       "icp_rotation_error_deg,icp_rounds";
   const bool stereo = run.parameters.options.stereo;
   if (stereo) o << ",cloud_median_distance_mm,too_few_points";
   for (const char* m : kMethodNames)
     o << "," << m << "_has_grasp," << m << "_success," << m << "_score," << m << "_failed," << m
       << "_direction";
-  o << ",estimate_s,robust_plan_s,best_particle_plan_s,check_s" << (stereo ? ",cloud_s\n" : "\n");
+  o << ",estimate_s,robust_plan_s,best_particle_plan_s,check_s,icp_s,icp_plan_s"
+    << (stereo ? ",cloud_s\n" : "\n");
   for (const SceneRow& r : run.rows) {
     o << r.index << "," << r.object << "," << r.rest << "," << r.points << "," << r.outliers << ","
       << fmt("%.4f", 1e3 * r.sigma) << "," << fmt("%.4f", r.outlier_fraction) << "," << r.particles
       << "," << fmt("%.4f", 1e3 * r.translation_error) << ","
-      << fmt("%.4f", kDeg * r.rotation_error) << "," << int(r.covered) << "," << r.scored;
+      << fmt("%.4f", kDeg * r.rotation_error) << "," << int(r.covered) << "," << r.scored << ","
+      << fmt("%.4f", 1e3 * r.icp_translation_error) << ","
+      << fmt("%.4f", kDeg * r.icp_rotation_error) << "," << r.icp_rounds;
     if (stereo)
       o << "," << fmt("%.4f", 1e3 * r.cloud_median_distance) << "," << int(r.too_few_points);
     for (const MethodOutcome& m : r.methods)
       o << "," << int(m.has_grasp) << "," << int(m.success) << "," << fmt("%.6f", m.score) << ","
         << m.failed << "," << m.direction;
     o << "," << fmt("%.4f", r.estimate_seconds) << "," << fmt("%.4f", r.methods[0].plan_seconds)
-      << "," << fmt("%.4f", r.methods[1].plan_seconds) << "," << fmt("%.4f", r.check_seconds);
+      << "," << fmt("%.4f", r.methods[1].plan_seconds) << "," << fmt("%.4f", r.check_seconds) << ","
+      << fmt("%.4f", r.icp_seconds) << "," << fmt("%.4f", r.methods[2].plan_seconds);
     if (stereo) o << "," << fmt("%.4f", r.cloud_seconds);
     o << "\n";
   }
@@ -237,6 +261,9 @@ std::string rows_json(const EvalRun& run) {
                       {"rotation_error", r.rotation_error},
                       {"covered", r.covered},
                       {"scored", r.scored},
+                      {"icp_translation_error", r.icp_translation_error},
+                      {"icp_rotation_error", r.icp_rotation_error},
+                      {"icp_rounds", r.icp_rounds},
                       {"cloud_median_distance", r.cloud_median_distance},
                       {"too_few_points", r.too_few_points}};
     ordered_json methods;
@@ -250,6 +277,7 @@ std::string rows_json(const EvalRun& run) {
     e["cloud_seconds"] = r.cloud_seconds;
     e["estimate_seconds"] = r.estimate_seconds;
     e["check_seconds"] = r.check_seconds;
+    e["icp_seconds"] = r.icp_seconds;
     rows.push_back(std::move(e));
   }
   j["rows"] = rows;
@@ -337,24 +365,46 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
     o << "\n";
   }
 
-  o << "| objects | scenes | robust (95 % Wilson) | best particle (95 % Wilson) | R only | B only "
-       "| sign p | no grasp | coverage | trans. err. median / p90 | rot. err. median / p90 |\n";
-  o << "|---|--:|---|---|--:|--:|--:|--:|---|---|---|\n";
+  o << "| objects | scenes | robust (95 % Wilson) | best particle (95 % Wilson) | ICP (95 % "
+       "Wilson) "
+       "| R only vs B | B only | sign p | R only vs ICP | ICP only | sign p | no grasp (R / B / "
+       "ICP) | coverage |\n";
+  o << "|---|--:|---|---|---|--:|--:|--:|--:|--:|--:|---|---|\n";
   auto line = [&](const std::string& label, const Tally& t) {
-    const Summary tr = summarize(t.translation), ro = summarize(t.rotation);
-    o << "| " << label << " | " << t.scenes << " | " << rate_text(t.successes[0], t.scenes) << " | "
-      << rate_text(t.successes[1], t.scenes) << " | " << t.robust_only << " | " << t.best_only
-      << " | " << fmt("%.3g", sign_test_p(t.robust_only, t.best_only)) << " | " << t.no_grasp[0]
-      << " | " << rate_text(t.covered, t.scenes) << " | " << fmt("%.1f", 1e3 * tr.median) << " / "
-      << fmt("%.1f", 1e3 * tr.p90) << " mm | " << fmt("%.1f", kDeg * ro.median) << " / "
-      << fmt("%.1f", kDeg * ro.p90) << " deg |\n";
+    o << "| " << label << " | " << t.scenes;
+    for (int m = 0; m < kMethodCount; ++m) o << " | " << rate_text(t.successes[m], t.scenes);
+    o << " | " << t.robust_only << " | " << t.best_only << " | "
+      << fmt("%.3g", sign_test_p(t.robust_only, t.best_only)) << " | " << t.robust_not_icp << " | "
+      << t.icp_only << " | " << fmt("%.3g", sign_test_p(t.robust_not_icp, t.icp_only)) << " | "
+      << t.no_grasp[kRobust] << " / " << t.no_grasp[kBestParticle] << " / " << t.no_grasp[kIcp]
+      << " | " << rate_text(t.covered, t.scenes) << " |\n";
   };
   line("**all**", tally(rows, [](const SceneRow&) { return true; }));
   for (const std::string& name : p.objects)
     line(name, tally(rows, [&](const SceneRow& r) { return r.object == name; }));
 
-  o << "\nSuccess versus point count:\n\n| points | scenes | robust | best particle | R only | "
-       "B only |\n|---|--:|---|---|--:|--:|\n";
+  // The two single estimates' pose errors on the same scenes.
+  o << "\nPose error of the single estimates (rotation modulo the object's symmetry), median / "
+       "90th percentile:\n\n| objects | scenes | best particle: translation | rotation | ICP: "
+       "translation | rotation | ICP closer (translation) |\n|---|--:|---|---|---|---|--:|\n";
+  auto error_line = [&](const std::string& label, const Tally& t) {
+    const Summary tr = summarize(t.translation), ro = summarize(t.rotation);
+    const Summary itr = summarize(t.icp_translation), iro = summarize(t.icp_rotation);
+    int icp_closer = 0;
+    for (std::size_t i = 0; i < t.translation.size(); ++i)
+      icp_closer += t.icp_translation[i] < t.translation[i];
+    o << "| " << label << " | " << t.scenes << " | " << fmt("%.1f", 1e3 * tr.median) << " / "
+      << fmt("%.1f", 1e3 * tr.p90) << " mm | " << fmt("%.1f", kDeg * ro.median) << " / "
+      << fmt("%.1f", kDeg * ro.p90) << " deg | " << fmt("%.1f", 1e3 * itr.median) << " / "
+      << fmt("%.1f", 1e3 * itr.p90) << " mm | " << fmt("%.1f", kDeg * iro.median) << " / "
+      << fmt("%.1f", kDeg * iro.p90) << " deg | " << icp_closer << " |\n";
+  };
+  error_line("**all**", tally(rows, [](const SceneRow&) { return true; }));
+  for (const std::string& name : p.objects)
+    error_line(name, tally(rows, [&](const SceneRow& r) { return r.object == name; }));
+
+  o << "\nSuccess versus point count:\n\n| points | scenes | robust | best particle | ICP | R only "
+       "vs B | B only | R only vs ICP | ICP only |\n|---|--:|---|---|---|--:|--:|--:|--:|\n";
   for (const auto& [lo, hi] : point_bins(run.parameters.options.stereo)) {
     const Tally t =
         tally(rows, [&](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
@@ -363,9 +413,10 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
       o << "+";
     else
       o << "-" << hi;
-    o << " | " << t.scenes << " | " << rate_text(t.successes[0], t.scenes) << " | "
-      << rate_text(t.successes[1], t.scenes) << " | " << t.robust_only << " | " << t.best_only
-      << " |\n";
+    o << " | " << t.scenes;
+    for (int m = 0; m < kMethodCount; ++m) o << " | " << rate_text(t.successes[m], t.scenes);
+    o << " | " << t.robust_only << " | " << t.best_only << " | " << t.robust_not_icp << " | "
+      << t.icp_only << " |\n";
   }
 
   // Why the top grasps fail at the truth.
@@ -395,6 +446,17 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
       o << (lost++ ? ";" : "") << " #" << r.index << " " << r.object << " (" << r.rest << ", "
         << r.points << " points, error " << fmt("%.1f", 1e3 * r.translation_error) << " mm, robust "
         << (r.methods[0].has_grasp ? r.methods[0].failed : std::string("no grasp")) << ")";
+    }
+  o << (lost ? ".\n" : " none.\n");
+  o << "\nScenes where ICP's grasp succeeds and the robust one fails:";
+  lost = 0;
+  for (const SceneRow& r : rows)
+    if (r.methods[kIcp].success && !r.methods[kRobust].success) {
+      o << (lost++ ? ";" : "") << " #" << r.index << " " << r.object << " (" << r.rest << ", "
+        << r.points << " points, ICP error " << fmt("%.1f", 1e3 * r.icp_translation_error)
+        << " mm, robust "
+        << (r.methods[kRobust].has_grasp ? r.methods[kRobust].failed : std::string("no grasp"))
+        << ")";
     }
   o << (lost ? ".\n" : " none.\n");
 
@@ -487,6 +549,9 @@ EvalRun read_run(const std::string& dir) {
     r.rotation_error = field<double>(e, "rotation_error", file, at);
     r.covered = field<bool>(e, "covered", file, at);
     r.scored = field<int>(e, "scored", file, at);
+    r.icp_translation_error = field<double>(e, "icp_translation_error", file, at);
+    r.icp_rotation_error = field<double>(e, "icp_rotation_error", file, at);
+    r.icp_rounds = field<int>(e, "icp_rounds", file, at);
     if (e.contains("cloud_median_distance"))
       r.cloud_median_distance = field<double>(e, "cloud_median_distance", file, at);
     if (e.contains("too_few_points")) r.too_few_points = field<bool>(e, "too_few_points", file, at);
@@ -505,6 +570,7 @@ EvalRun read_run(const std::string& dir) {
     }
     r.estimate_seconds = field<double>(e, "estimate_seconds", file, at);
     r.check_seconds = field<double>(e, "check_seconds", file, at);
+    r.icp_seconds = field<double>(e, "icp_seconds", file, at);
     if (!run.rows.empty() && r.index <= run.rows.back().index)
       throw InputError(file, at + "index: not ascending");
     run.rows.push_back(std::move(r));

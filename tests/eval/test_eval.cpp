@@ -141,12 +141,12 @@ const Runs& runs() {
   return r;
 }
 
-// rows.csv without its four timing columns (the last ones).
+// rows.csv without its six timing columns (the last ones).
 std::string without_timings(const std::string& csv) {
   std::istringstream in(csv);
   std::string line, out;
   while (std::getline(in, line)) {
-    for (int k = 0; k < 4; ++k) line.erase(line.rfind(','));
+    for (int k = 0; k < 6; ++k) line.erase(line.rfind(','));
     out += line + "\n";
   }
   return out;
@@ -173,6 +173,14 @@ TEST(EvalCli, ShardsMergeToTheUnshardedRun) {
   int binned = 0;
   for (const auto& b : j["success_vs_points"]) binned += int(b["scenes"]);
   EXPECT_EQ(binned, 3);
+  // The ICP baseline is a method with its rate, interval and pose error next to the particles'.
+  const auto& icp = j["all"]["methods"]["icp"];
+  EXPECT_EQ(icp["scenes"], 3);
+  EXPECT_NEAR(double(icp["wilson95"][1]), wilson_interval(int(icp["successes"]), 3).second, 1e-15);
+  EXPECT_GT(double(j["all"]["icp_pose_error"]["translation_m"]["median"]), 0.0);
+  EXPECT_LT(double(j["all"]["icp_pose_error"]["translation_m"]["median"]), 0.1);
+  EXPECT_TRUE(j["all"]["paired_icp"].contains("icp_only"));
+  EXPECT_NE(read_text(r.merged + "/results.md").find("ICP (95 % Wilson)"), std::string::npos);
   // Rows: in index order, the scenes' own point counts, errors in a plausible range (the ball's
   // rotation error is 0: isotropic).
   const auto rows = nlohmann::json::parse(read_text(r.merged + "/rows.json"))["rows"];
@@ -185,7 +193,11 @@ TEST(EvalCli, ShardsMergeToTheUnshardedRun) {
     EXPECT_LT(double(rows[i]["translation_error"]), 0.05);
     if (i % 2 == 1) {
       EXPECT_EQ(double(rows[i]["rotation_error"]), 0.0);
+      EXPECT_EQ(double(rows[i]["icp_rotation_error"]), 0.0);
     }
+    EXPECT_GE(int(rows[i]["icp_rounds"]), 1);
+    EXPECT_GT(double(rows[i]["icp_translation_error"]), 0.0);
+    EXPECT_TRUE(rows[i]["methods"].contains("icp"));
   }
   for (const char* f :
        {"rows.csv", "timing.json", "results.md", "success_vs_points.png", "time_per_stage.png"})

@@ -127,9 +127,9 @@ TEST(EvalStereoSlow, ShardsMergeToTheUnshardedRunAnyThreads) {
   ASSERT_EQ(run_cli("eval --merge " + dir + "/s2 " + dir + "/s1 -o " + dir + "/merged").code, 0);
   const std::string agg = read_text(dir + "/full/aggregate.json");
   EXPECT_EQ(agg, read_text(dir + "/merged/aggregate.json"));
-  // 5 timing columns in a stereo run: the four of a synthetic one and cloud_s.
-  EXPECT_EQ(without_timings(read_text(dir + "/full/rows.csv"), 5),
-            without_timings(read_text(dir + "/merged/rows.csv"), 5));
+  // 7 timing columns in a stereo run: the six of a synthetic one and cloud_s.
+  EXPECT_EQ(without_timings(read_text(dir + "/full/rows.csv"), 7),
+            without_timings(read_text(dir + "/merged/rows.csv"), 7));
   EXPECT_NE(agg, read_text(dir + "/s1/aggregate.json"));
 
   const auto rows = nlohmann::json::parse(read_text(dir + "/merged/rows.json"))["rows"];

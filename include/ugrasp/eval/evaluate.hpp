@@ -1,11 +1,13 @@
 // One evaluation scene end to end (paper §5.2, §5.5): estimate the pose distribution from the
-// scene's cloud (§3, default options), plan grasps with each method on the same candidates
-// (grasp_planner.hpp) -- robust: Eq. (7) over K representatives of the particle set;
-// best-particle: the best grasp at the best particle, a single-estimate method -- and execute
-// each method's top grasp at the TRUE pose with the grasp simulation (Eq. 8, GraspSimulator,
-// the one `ugrasp grasp-check` runs). Also measured: the best particle's pose error (rotation
-// modulo the object's symmetry, shape/symmetry.hpp) and whether the particle set covers the
-// truth (some particle within coverage_translation and coverage_rotation of it).
+// scene's cloud (§3, default options), plan grasps with each method (grasp_planner.hpp) --
+// robust: Eq. (7) over K representatives of the particle set; best-particle: the best grasp at
+// the best particle, a single-estimate method, on the same candidates; icp: the best grasp at
+// the pose ICP registers from the cloud's barycentre (icp.hpp), the paper's other single
+// estimate -- and execute each method's top grasp at the TRUE pose with the grasp simulation
+// (Eq. 8, GraspSimulator, the one `ugrasp grasp-check` runs). Also measured: the pose errors of
+// the best particle and of ICP (rotation modulo the object's symmetry, shape/symmetry.hpp) and
+// whether the particle set covers the truth (some particle within coverage_translation and
+// coverage_rotation of it).
 //
 // Determinism: every field of SceneRow except the *_seconds ones depends only on the scene and
 // the options, not on the thread count (estimate_pose and plan_grasps guarantee it).
@@ -17,14 +19,17 @@
 #include <string>
 #include <vector>
 
+#include "ugrasp/eval/icp.hpp"
 #include "ugrasp/eval/scenes.hpp"
 #include "ugrasp/robot/model.hpp"
 
 namespace ugrasp::eval {
 
-/// The methods compared, in the order of SceneRow::methods: "robust", "best-particle".
-inline constexpr int kMethodCount = 2;
-inline constexpr std::array<const char*, kMethodCount> kMethodNames = {"robust", "best-particle"};
+/// The methods compared, in the order of SceneRow::methods: "robust", "best-particle", "icp".
+inline constexpr int kMethodCount = 3;
+inline constexpr int kRobust = 0, kBestParticle = 1, kIcp = 2;
+inline constexpr std::array<const char*, kMethodCount> kMethodNames = {"robust", "best-particle",
+                                                                       "icp"};
 
 struct EvalOptions {
   /// K, the representatives of Eq. (7), in [1, 100000]. 100: the score error from the reduction
@@ -40,6 +45,8 @@ struct EvalOptions {
   /// Clouds from rendered stereo pairs through the perception chain (stereo_scene.hpp) instead of
   /// synth; the point count, noise and outlier draws then do not apply.
   bool stereo = false;
+  /// The ICP baseline's settings (not recorded in the run's parameters: fixed by the build).
+  IcpOptions icp;
 };
 
 /// The world, robot and objects every scene shares.
@@ -55,7 +62,7 @@ struct EvalContext {
 struct MethodOutcome {
   bool has_grasp = false;  ///< some candidate was scored (a scene without one is a failure)
   bool success = false;    ///< the top grasp succeeds at the true pose (Eq. 8)
-  double score = 0.0;      ///< its score in this method (Eq. 7, or 0/1 at the best particle)
+  double score = 0.0;      ///< its score in this method (Eq. 7, or 0/1 at the single estimate)
   std::string failed;      ///< the first test it fails at the truth ("none" on success or no grasp)
   std::string direction;   ///< its approach direction's name
   double plan_seconds = 0.0;
@@ -70,15 +77,19 @@ struct SceneRow {
   /// kMinStereoPoints points, in which case nothing was estimated or planned (no grasp).
   double cloud_median_distance = 0.0;
   bool too_few_points = false;
-  int particles = 0;               ///< size of the particle set
-  double translation_error = 0.0;  ///< best particle vs truth (m)
-  double rotation_error = 0.0;     ///< best particle vs truth, modulo symmetry (rad)
-  bool covered = false;            ///< some particle within the coverage thresholds
-  int scored = 0;                  ///< reachable, collision-free candidates
+  int particles = 0;                   ///< size of the particle set
+  double translation_error = 0.0;      ///< best particle vs truth (m)
+  double rotation_error = 0.0;         ///< best particle vs truth, modulo symmetry (rad)
+  bool covered = false;                ///< some particle within the coverage thresholds
+  int scored = 0;                      ///< reachable, collision-free candidates (robust's)
+  double icp_translation_error = 0.0;  ///< ICP's pose vs truth (m)
+  double icp_rotation_error = 0.0;     ///< ICP's pose vs truth, modulo symmetry (rad)
+  int icp_rounds = 0;                  ///< library ICP calls made (icp.hpp)
   std::array<MethodOutcome, kMethodCount> methods;
   double cloud_seconds = 0.0;  ///< stereo: rendering and the perception chain
   double estimate_seconds = 0.0;
   double check_seconds = 0.0;  ///< the simulations at the true pose
+  double icp_seconds = 0.0;    ///< the ICP registration (its plan: methods[kIcp].plan_seconds)
 };
 
 /// Throws InputError naming the option for a field of `options` out of range.
