@@ -25,6 +25,7 @@ option(UGRASP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer
 # Unity (jumbo) sources for the command line and the test programs: each of their files includes
 # CLI11 or GoogleTest, json and the stage headers, and parsing those dominated their build.
 option(UGRASP_UNITY_BUILD "Compile the command line and the tests as unity sources" ON)
+option(UGRASP_TESTS_O1 "Compile the test programs (not the libraries or benchmarks) at -O1 in Release" ON)
 option(UGRASP_WITH_PCL "Build the PCL ICP baseline (expensive dependency)" OFF)
 
 find_program(UGRASP_CCACHE ccache)
@@ -41,7 +42,8 @@ configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/ugrasp/versi
 # Library components, one per pipeline stage (see docs/architecture.md).
 ugrasp_add_component(core PUBLIC_DEPS Eigen3::Eigen Threads::Threads)
 ugrasp_add_component(shape DEPS core PRIVATE_DEPS fcl Qhull::qhull_r)
-ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json PRIVATE_DEPS yaml-cpp assimp::assimp)
+ugrasp_add_component(io DEPS shape PUBLIC_DEPS nlohmann_json::nlohmann_json
+                     PRIVATE_DEPS yaml-cpp assimp::assimp liblzf::liblzf)
 ugrasp_add_component(synth DEPS shape io)
 ugrasp_add_component(estimate DEPS shape PRIVATE_DEPS nlohmann_json::nlohmann_json)
 ugrasp_add_component(robot DEPS core PRIVATE_DEPS yaml-cpp)

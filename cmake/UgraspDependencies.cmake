@@ -27,6 +27,8 @@ ugrasp_find_package(assimp TARGETS assimp::assimp PC_LIBS -lassimp)
 ugrasp_find_package(yaml-cpp FIND 0.7 TARGETS yaml-cpp PC_LIBS -lyaml-cpp)
 ugrasp_find_package(nlohmann_json FIND 3.10 TARGETS nlohmann_json::nlohmann_json)
 ugrasp_find_package(Qhull TARGETS Qhull::qhull_r PC_LIBS -lqhull_r)
+# The io component reads PCD DATA binary_compressed with liblzf (Debian liblzf-dev).
+ugrasp_find_package(liblzf TARGETS liblzf::liblzf PC_LIBS -llzf)
 # The plan stage needs OMPL (and the boost libraries it links), the vision stage OpenCV.
 ugrasp_find_package(ompl TARGETS ugrasp_ompl
                     PC_LIBS -lompl -lboost_serialization -lboost_filesystem -lboost_system)

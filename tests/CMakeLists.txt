@@ -25,8 +25,18 @@ if(UGRASP_BUILD_TESTS)
     target_link_libraries(ugrasp_test_${stage} PRIVATE ugrasp::ugrasp GTest::gtest_main GTest::gmock
                                                        nlohmann_json::nlohmann_json ugrasp_warnings)
     target_compile_definitions(ugrasp_test_${stage} PRIVATE ${UGRASP_TEST_DEFS})
+    if(stage STREQUAL "io" OR stage STREQUAL "cli")
+      # Their tests write PCD DATA binary_compressed files with lzf_compress.
+      target_link_libraries(ugrasp_test_${stage} PRIVATE liblzf::liblzf)
+    endif()
     set_target_properties(ugrasp_test_${stage} PROPERTIES UNITY_BUILD ${UGRASP_UNITY_BUILD}
                                                           UNITY_BUILD_BATCH_SIZE 4)
+    if(UGRASP_TESTS_O1 AND CMAKE_BUILD_TYPE STREQUAL "Release")
+      # The code under test is in the libraries (and the four shapes' estimate in
+      # src/estimate/explicit_instantiations.cpp), compiled -O3; -O3 on the test bodies costs a
+      # third more compile time (docs/architecture.md "Build time").
+      target_compile_options(ugrasp_test_${stage} PRIVATE -O1)
+    endif()
     if(UGRASP_BUILD_APPS)
       add_dependencies(ugrasp_test_${stage} ugrasp_cli)
     endif()

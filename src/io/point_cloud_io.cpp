@@ -14,6 +14,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <lzf.h>
+
 #include "ugrasp/core/error.hpp"
 #include "ugrasp/io/output_file.hpp"
 #include "ugrasp/io/parse.hpp"
@@ -743,6 +745,7 @@ struct PcdHeader {
   std::vector<PcdField> fields;
   std::uint64_t width = 0, height = 1, points = 0;
   bool binary = false;
+  bool compressed = false;  // DATA binary_compressed (LZF, fields column-wise)
   std::optional<Pose> viewpoint;
   std::size_t body_start = 0;
   int body_first_line = 0;
@@ -830,9 +833,8 @@ PcdHeader parse_pcd_header(std::string_view text, const std::string& name) {
       } else if (tok[1] == "binary") {
         h.binary = true;
       } else if (tok[1] == "binary_compressed") {
-        throw InputError(name, line_prefix(ln) +
-                                   "DATA binary_compressed (LZF) is not supported; save the cloud "
-                                   "as DATA binary or ascii (e.g. pcl_convert_pcd_ascii_binary)");
+        h.binary = true;
+        h.compressed = true;
       } else {
         throw InputError(name,
                          line_prefix(ln) + "header field DATA: unknown encoding " + quoted(tok[1]));
@@ -1004,12 +1006,96 @@ void read_pcd_binary(std::string_view text, const PcdHeader& h, const std::strin
   }
 }
 
+// DATA binary_compressed, as PCL writes it: uint32 compressed size, uint32 uncompressed size
+// (little-endian), then that many bytes of LZF data. Decompressed, the fields are column-wise:
+// all points' first field, then all points' second field, ... (a block of SIZE x COUNT x POINTS
+// bytes each), the padding fields '_' left out.
+void read_pcd_compressed(std::string_view text, const PcdHeader& h, const std::string& name,
+                         const CloudReadOptions& options, PointCloud& cloud) {
+  const std::string what = "DATA binary_compressed: ";
+  const std::size_t left = text.size() - h.body_start;
+  if (left < 8)
+    throw InputError(name, "truncated body: " + what +
+                               "the body must start with two 4-byte sizes (compressed, "
+                               "uncompressed) but has " +
+                               std::to_string(left) + " bytes");
+  const char* body = text.data() + h.body_start;
+  const std::uint64_t compressed = load<std::uint32_t>(body, std::endian::little);
+  const std::uint64_t uncompressed = load<std::uint32_t>(body + 4, std::endian::little);
+  std::uint64_t record = 0;  // bytes per point without padding
+  std::uint64_t block_start[3] = {0, 0, 0};
+  for (std::size_t fi = 0; fi < h.fields.size(); ++fi) {
+    const PcdField& f = h.fields[fi];
+    if (f.name == "_") continue;
+    for (int a = 0; a < 3; ++a)
+      if (fi == h.xyz_field[a]) block_start[a] = record;  // times POINTS below
+    record += static_cast<std::uint64_t>(f.size) * f.count;
+  }
+  if (h.points > std::numeric_limits<std::uint32_t>::max() / record)
+    throw InputError(name, what + "POINTS (" + std::to_string(h.points) + ") x " +
+                               std::to_string(record) +
+                               " bytes per point does not fit the 4-byte uncompressed size");
+  const std::uint64_t expected = h.points * record;
+  if (uncompressed != expected)
+    throw InputError(name, what + "uncompressed size " + std::to_string(uncompressed) +
+                               " does not match POINTS x bytes per point (" +
+                               std::to_string(h.points) + " x " + std::to_string(record) + " = " +
+                               std::to_string(expected) + ")");
+  if (compressed > left - 8)
+    throw InputError(name, "truncated body: " + what + "compressed size " +
+                               std::to_string(compressed) + " but the file has " +
+                               std::to_string(left - 8) + " bytes after the sizes");
+  if (compressed < left - 8)
+    throw InputError(name, std::to_string(left - 8 - compressed) + " bytes after the " +
+                               std::to_string(compressed) + " bytes of compressed data (" + what +
+                               "compressed size)");
+  if (expected == 0) {
+    if (compressed != 0)
+      throw InputError(name, what + "compressed size " + std::to_string(compressed) +
+                                 " for an empty cloud (POINTS 0)");
+    return;
+  }
+  // An LZF back-reference copies at most 264 bytes and takes 3: no stream expands more than 88
+  // times, so a larger uncompressed size is corrupt and is refused before allocating it.
+  constexpr std::uint64_t kMaxExpansion = 88;
+  if (uncompressed > kMaxExpansion * compressed)
+    throw InputError(name, what + "uncompressed size " + std::to_string(uncompressed) +
+                               " is more than LZF can expand " + std::to_string(compressed) +
+                               " bytes (compressed size) to");
+  std::string columns(static_cast<std::size_t>(uncompressed), '\0');
+  const unsigned got = lzf_decompress(body + 8, static_cast<unsigned>(compressed), columns.data(),
+                                      static_cast<unsigned>(uncompressed));
+  if (got != uncompressed)
+    throw InputError(name, what + "the LZF data is corrupt: it does not decompress to the " +
+                               std::to_string(uncompressed) + " bytes of the uncompressed size" +
+                               (got == 0 ? "" : " (got " + std::to_string(got) + ")"));
+  const char* column[3];
+  Scalar type[3];
+  std::size_t step[3];
+  for (int a = 0; a < 3; ++a) {
+    const PcdField& f = h.fields[h.xyz_field[a]];
+    column[a] = columns.data() + block_start[a] * h.points;
+    type[a] = f.scalar;
+    step[a] = static_cast<std::size_t>(f.size);
+  }
+  cloud.points.reserve(static_cast<std::size_t>(h.points));
+  for (std::uint64_t i = 0; i < h.points; ++i) {
+    const double xyz[3] = {load_scalar(column[0] + i * step[0], type[0]),
+                           load_scalar(column[1] + i * step[1], type[1]),
+                           load_scalar(column[2] + i * step[2], type[2])};
+    add_point(
+        cloud, xyz, options, name, [&] { return "point " + std::to_string(i); }, true);
+  }
+}
+
 PointCloud parse_pcd(std::string_view text, const std::string& name,
                      const CloudReadOptions& options) {
   const PcdHeader h = parse_pcd_header(text, name);
   PointCloud cloud;
   cloud.viewpoint = h.viewpoint;
-  if (h.binary)
+  if (h.compressed)
+    read_pcd_compressed(text, h, name, options, cloud);
+  else if (h.binary)
     read_pcd_binary(text, h, name, options, cloud);
   else
     read_pcd_ascii(text, h, name, options, cloud);

@@ -7,8 +7,10 @@
 // empty: no output file, no temporary file.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <lzf.h>
 
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -407,6 +409,66 @@ TEST(CliBadInputs, EstimateSkipsTheMissingPointsOfAnOrganisedPcd) {
   EXPECT_THAT(r.err, HasSubstr("organised.pcd: skipped 4 of 24 points with x, y and z all NaN"));
   const auto j = nlohmann::json::parse(read_bytes(at("organised.json")));
   EXPECT_EQ(j.at("input").at("points"), 20);
+}
+
+// The binary PCD fixture (FIELDS x y z, float) as PCL writes DATA binary_compressed: the sizes
+// (compressed, uncompressed; uint32 little-endian) then the LZF data of the columns x..., y...,
+// z... (docs/io.md).
+std::string compressed_pcd(const std::string& binary_pcd) {
+  const std::string data_line = "DATA binary\n";
+  const std::size_t body = binary_pcd.find(data_line) + data_line.size();
+  const std::string records = binary_pcd.substr(body);
+  const std::size_t n = records.size() / 12;
+  std::string columns;
+  for (std::size_t a = 0; a < 3; ++a)
+    for (std::size_t i = 0; i < n; ++i) columns += records.substr(12 * i + 4 * a, 4);
+  std::string lzf_data(columns.size() + 64, '\0');
+  const unsigned size = lzf_compress(columns.data(), unsigned(columns.size()), lzf_data.data(),
+                                     unsigned(lzf_data.size()));
+  lzf_data.resize(size);
+  const std::uint32_t sizes[2] = {size, std::uint32_t(columns.size())};
+  std::string sizes_bytes(8, '\0');
+  std::memcpy(sizes_bytes.data(), sizes, 8);  // the test machines are little-endian
+  return replaced(binary_pcd.substr(0, body), data_line, "DATA binary_compressed\n") + sizes_bytes +
+         lzf_data;
+}
+
+TEST(CliBadInputs, EstimateCompressedPcd) {
+  const std::string pcd = compressed_pcd(read_bytes(cloud_as("cloud_bin.pcd", true)));
+  const std::size_t body = pcd.find("binary_compressed\n") + 18;
+  const auto est = [&](const std::string& cloud) {
+    return "estimate --shape " + kBox + " --cloud " + cloud + " --viewpoint " + kViewpoint +
+           " --iterations 4 -o {OUT}/p.json";
+  };
+  // The valid file reads as the same 20 points.
+  const CliRun ok =
+      test::run_cli("estimate --shape " + kBox + " --cloud " + put("lzf.pcd", pcd) +
+                    " --viewpoint " + kViewpoint + " --iterations 4 -o " + at("lzf.json"));
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(read_bytes(at("lzf.json"))).at("input").at("points"), 20);
+  const auto with_byte = [&](std::size_t at_offset, char value) {
+    std::string t = pcd;
+    t[body + at_offset] = value;
+    return t;
+  };
+  const std::vector<Row> rows = {
+      {"compressed PCD without its sizes",
+       est(put("lzf_nosizes.pcd", pcd.substr(0, body + 6))),
+       {"lzf_nosizes.pcd", "DATA binary_compressed", "two 4-byte sizes"}},
+      {"compressed PCD with a wrong uncompressed size",
+       est(put("lzf_usize.pcd", with_byte(4, char(pcd[body + 4] + 12)))),
+       {"lzf_usize.pcd", "DATA binary_compressed: uncompressed size", "POINTS"}},
+      {"truncated compressed PCD",
+       est(put("lzf_half.pcd", pcd.substr(0, pcd.size() - 20))),
+       {"lzf_half.pcd", "truncated", "compressed size"}},
+      {"compressed PCD with bytes after the data",
+       est(put("lzf_tail.pcd", pcd + "tail")),
+       {"lzf_tail.pcd", "4 bytes after", "compressed size"}},
+      {"corrupt LZF data",
+       est(put("lzf_corrupt.pcd", with_byte(8, '\x20'))),
+       {"lzf_corrupt.pcd", "DATA binary_compressed", "LZF data is corrupt"}},
+  };
+  expect_rejected("estimate_lzf", rows);
 }
 
 TEST(CliBadInputs, GraspParticlesAndScenes) {

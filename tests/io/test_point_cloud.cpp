@@ -424,7 +424,8 @@ TEST(BadInput, PcdMalformedHeader) {
               HasSubstr("line 6: header field DATA: unknown encoding 'lzf'"));
   EXPECT_THAT(pcd_error("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 0\nPOINTS 0\n"
                         "DATA binary_compressed\n"),
-              HasSubstr("DATA binary_compressed (LZF) is not supported"));
+              HasSubstr("truncated body: DATA binary_compressed: the body must start with two "
+                        "4-byte sizes"));
   EXPECT_THAT(pcd_error("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 0\nPOINTS 0\nSCALE 1\n"),
               HasSubstr("line 6: unknown header field 'SCALE'"));
 }
