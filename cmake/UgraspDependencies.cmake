@@ -32,13 +32,10 @@ ugrasp_find_package(liblzf TARGETS liblzf::liblzf PC_LIBS -llzf)
 # The plan stage needs OMPL (and the boost libraries it links), the vision stage OpenCV.
 ugrasp_find_package(ompl TARGETS ugrasp_ompl
                     PC_LIBS -lompl -lboost_serialization -lboost_filesystem -lboost_system)
-# surface_matching (opencv_contrib, in libopencv-contrib-dev, which libopencv-dev depends on): the
-# eval's ICP baseline.
-ugrasp_find_package(OpenCV FIND 4 COMPONENTS core imgproc imgcodecs features2d calib3d surface_matching
+ugrasp_find_package(OpenCV FIND 4 COMPONENTS core imgproc imgcodecs features2d calib3d
                     TARGETS opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d
-                            opencv_surface_matching
-                    PC_LIBS -lopencv_surface_matching -lopencv_calib3d -lopencv_features2d
-                            -lopencv_imgcodecs -lopencv_imgproc -lopencv_flann -lopencv_core)
+                    PC_LIBS -lopencv_calib3d -lopencv_features2d -lopencv_imgcodecs -lopencv_imgproc
+                            -lopencv_flann -lopencv_core)
 if(UGRASP_BUILD_APPS)
   find_package(CLI11 REQUIRED)
 endif()

@@ -79,7 +79,7 @@ SceneRow evaluate_scene(const EvalContext& ctx, const Scene& scene, const EvalOp
   t0 = estimate::monotonic_seconds();
   const IcpResult icp = icp_pose(obj.shape, scene.cloud, options.icp);
   row.icp_seconds = estimate::monotonic_seconds() - t0;
-  row.icp_rounds = icp.rounds;
+  row.icp_iterations = icp.iterations;
   row.icp_translation_error = (icp.pose.translation - scene.truth.translation).norm();
   row.icp_rotation_error =
       rotation_error_modulo_symmetry(icp.pose.rotation, scene.truth.rotation, sym);

@@ -212,7 +212,7 @@ std::string rows_csv(const EvalRun& run) {
   std::ostringstream o;
   o << "index,object,rest,points,outliers,sigma_mm,outlier_fraction,particles,"
        "translation_error_mm,rotation_error_deg,covered,scored,icp_translation_error_mm,"
-       "icp_rotation_error_deg,icp_rounds";
+       "icp_rotation_error_deg,icp_iterations";
   const bool stereo = run.parameters.options.stereo;
   if (stereo) o << ",cloud_median_distance_mm,too_few_points";
   for (const char* m : kMethodNames)
@@ -226,7 +226,7 @@ std::string rows_csv(const EvalRun& run) {
       << "," << fmt("%.4f", 1e3 * r.translation_error) << ","
       << fmt("%.4f", kDeg * r.rotation_error) << "," << int(r.covered) << "," << r.scored << ","
       << fmt("%.4f", 1e3 * r.icp_translation_error) << ","
-      << fmt("%.4f", kDeg * r.icp_rotation_error) << "," << r.icp_rounds;
+      << fmt("%.4f", kDeg * r.icp_rotation_error) << "," << r.icp_iterations;
     if (stereo)
       o << "," << fmt("%.4f", 1e3 * r.cloud_median_distance) << "," << int(r.too_few_points);
     for (const MethodOutcome& m : r.methods)
@@ -263,7 +263,7 @@ std::string rows_json(const EvalRun& run) {
                       {"scored", r.scored},
                       {"icp_translation_error", r.icp_translation_error},
                       {"icp_rotation_error", r.icp_rotation_error},
-                      {"icp_rounds", r.icp_rounds},
+                      {"icp_iterations", r.icp_iterations},
                       {"cloud_median_distance", r.cloud_median_distance},
                       {"too_few_points", r.too_few_points}};
     ordered_json methods;
@@ -551,7 +551,7 @@ EvalRun read_run(const std::string& dir) {
     r.scored = field<int>(e, "scored", file, at);
     r.icp_translation_error = field<double>(e, "icp_translation_error", file, at);
     r.icp_rotation_error = field<double>(e, "icp_rotation_error", file, at);
-    r.icp_rounds = field<int>(e, "icp_rounds", file, at);
+    r.icp_iterations = field<int>(e, "icp_iterations", file, at);
     if (e.contains("cloud_median_distance"))
       r.cloud_median_distance = field<double>(e, "cloud_median_distance", file, at);
     if (e.contains("too_few_points")) r.too_few_points = field<bool>(e, "too_few_points", file, at);

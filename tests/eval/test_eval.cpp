@@ -195,7 +195,7 @@ TEST(EvalCli, ShardsMergeToTheUnshardedRun) {
       EXPECT_EQ(double(rows[i]["rotation_error"]), 0.0);
       EXPECT_EQ(double(rows[i]["icp_rotation_error"]), 0.0);
     }
-    EXPECT_GE(int(rows[i]["icp_rounds"]), 1);
+    EXPECT_GE(int(rows[i]["icp_iterations"]), 1);
     EXPECT_GT(double(rows[i]["icp_translation_error"]), 0.0);
     EXPECT_TRUE(rows[i]["methods"].contains("icp"));
   }

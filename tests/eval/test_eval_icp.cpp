@@ -1,7 +1,8 @@
 // The ICP baseline (include/ugrasp/eval/icp.hpp): from a clean, dense cloud of the visible
-// surface and a start near the truth it recovers the pose to sub-millimetre / sub-degree, from a
-// start turned by 30 degrees too (the repeated library calls finish the turn, one call does
-// not), it starts at the barycentre, is deterministic, and rejects empty input.
+// surface and a start near the truth (1 cm and 8 deg, 5 mm and 30 deg off) it recovers the pose
+// to sub-millimetre / sub-degree; on a sparse ball cloud, a degenerate case (every rotation about
+// the centre fits), it stays near the truth from the barycentre; it starts at the barycentre, is
+// deterministic, and rejects empty input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -56,19 +57,27 @@ TEST(EvalIcp, RecoversThePoseFromACleanDenseCloudStartedNearTruth) {
     EXPECT_LT(dr, 1.0 * kIcpDeg) << metres << " m, " << degrees << " deg: " << dr / kIcpDeg
                                  << " deg";
     EXPECT_FALSE(r.too_few_correspondences);
-    EXPECT_GE(r.rounds, 1);
+    EXPECT_GE(r.iterations, 1);
+    EXPECT_TRUE(r.converged);
     // The start itself was that far off: the registration did the work.
     EXPECT_GT((start.translation - c.truth.translation).norm(), 0.004);
   }
-  // One library call from the 30-degree start stops short (measured: 5.0 mm, 3.2 deg; repeated
-  // calls: 0.03 mm, 0.04 deg): its step linearises the rotation about the call's start.
-  IcpOptions one_call;
-  one_call.max_rounds = 1;
-  const IcpResult short_turn =
-      register_icp(model, cloud, perturbed(c.truth, 0.005, 30.0), one_call);
-  EXPECT_GT(
-      rotation_error_modulo_symmetry(short_turn.pose.rotation, c.truth.rotation, c.box.symmetry()),
-      1.5 * kIcpDeg);
+}
+
+// The ball: point-to-plane steps are unbounded along the rotations about its centre (OpenCV's
+// ICP jumped 0.65 m on scene 50 of seed 2014); point-to-point with a closed-form motion is not.
+// Scene 50's cloud: 24 points, 2-8 mm noise, outliers; the barycentre is 10 mm from the centre.
+TEST(EvalIcp, StaysNearTheTruthOnASparseBallCloud) {
+  const std::vector<EvalObject> objects = load_eval_objects(
+      std::string(UGRASP_DATA_DIR) + "/objects", {"box", "glue_stick", "ball", "horse"});
+  for (int index : {50, 150, 2}) {  // index % 4 == 2: the ball
+    const Scene s = make_scene(objects, 2014, index);
+    ASSERT_EQ(s.object, 2);
+    const IcpResult r = icp_pose(objects[2].shape, s.cloud);
+    // Measured: scene 150, 23 points, 19.9 mm (OpenCV's ICP: 312 mm).
+    EXPECT_LT((r.pose.translation - s.truth.translation).norm(), 0.03) << index;
+    EXPECT_FALSE(r.too_few_correspondences);
+  }
 }
 
 TEST(EvalIcp, IsDeterministicAndStartsAtTheBarycentre) {
@@ -89,7 +98,7 @@ TEST(EvalIcp, IsDeterministicAndStartsAtTheBarycentre) {
   const IcpResult a = icp_pose(AnyShape(c.box), cloud), b = icp_pose(AnyShape(c.box), cloud);
   EXPECT_EQ(a.pose.translation, b.pose.translation);
   EXPECT_EQ(a.pose.rotation.coeffs(), b.pose.rotation.coeffs());
-  EXPECT_EQ(a.rounds, b.rounds);
+  EXPECT_EQ(a.iterations, b.iterations);
 }
 
 TEST(EvalIcp, EmptyInputAndBadOptionsAreInputErrors) {

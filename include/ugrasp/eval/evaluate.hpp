@@ -84,7 +84,7 @@ struct SceneRow {
   int scored = 0;                      ///< reachable, collision-free candidates (robust's)
   double icp_translation_error = 0.0;  ///< ICP's pose vs truth (m)
   double icp_rotation_error = 0.0;     ///< ICP's pose vs truth, modulo symmetry (rad)
-  int icp_rounds = 0;                  ///< library ICP calls made (icp.hpp)
+  int icp_iterations = 0;              ///< ICP iterations made (icp.hpp)
   std::array<MethodOutcome, kMethodCount> methods;
   double cloud_seconds = 0.0;  ///< stereo: rendering and the perception chain
   double estimate_seconds = 0.0;

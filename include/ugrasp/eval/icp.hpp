@@ -1,11 +1,13 @@
 // The paper's single-estimate ICP baseline (§5.2): the object model as a dense surface point
 // cloud, registered to the observed cloud by ICP started at the cloud's barycentre with the
 // identity orientation; the grasp is then chosen at the ICP pose alone. The registration is
-// OpenCV's point-to-plane ICP (cv::ppf_match_3d::ICP, opencv_contrib's surface_matching), kept
-// out of this header. Why that library, and how it is driven: docs/eval.md "ICP".
+// point-to-point ICP as PCL's IterativeClosestPoint runs it (nearest model point per observed
+// point, pairs beyond a maximum distance dropped, the rigid motion of each step in closed form,
+// Eigen::umeyama). Why not OpenCV's ICP: docs/eval.md "ICP".
 //
-// Determinism: the model cloud is drawn from a fixed seed and the registration has no random
-// step, so a result depends only on the shape, the cloud and the options.
+// Determinism: the model cloud is drawn from a fixed seed, the nearest-point search is exhaustive
+// (ties to the lower index) and nothing else is random, so a result depends only on the shape,
+// the cloud and the options.
 // Thread-safety: all functions are reentrant. Lifetime: values only.
 #pragma once
 
@@ -19,19 +21,18 @@ namespace ugrasp::eval {
 
 struct IcpOptions {
   /// Surface points of the dense model cloud, in [100, 10^6]: 2000 puts a point about every
-  /// 2 mm on the box (0.019 m^2), below the clouds' 2-8 mm noise.
+  /// 3 mm on the box (0.019 m^2), below the clouds' 2-8 mm noise.
   int model_points = 2000;
   /// Seed of the model cloud's area-uniform surface samples.
   std::uint64_t model_seed = 14;
-  /// Calls of the library ICP, each restarted from the previous result (its point-to-plane
-  /// step linearises the rotation about the call's start, so one call does not finish a large
-  /// turn), in [1, 1000] ...
-  int max_rounds = 30;
+  /// Iterations (correspondences, then the motion), in [1, 10000] ...
+  int max_iterations = 100;
   /// ... until one moves the model by less than this (m, and rad for the rotation), > 0.
-  double round_tolerance = 1e-6;
-  /// The library's outlier rejection: correspondences beyond median + this × 1.48 × MAD of
-  /// the distances are dropped each iteration (its default 2.5), > 0.
-  double rejection_scale = 2.5;
+  double tolerance = 1e-6;
+  /// Pairs farther apart than this are not used (m, > 0): PCL's max correspondence distance.
+  /// 5 cm, more than the objects' half sizes, so from the barycentre start every point on the
+  /// object has a partner and only far outliers are dropped.
+  double max_correspondence_distance = 0.05;
 };
 
 /// Throws InputError("icp options", ...) for a field out of its documented range.
@@ -47,12 +48,13 @@ Pose barycentre_start(const std::vector<SurfacePoint>& model, const std::vector<
 
 struct IcpResult {
   Pose pose;               ///< the object's pose (model frame to world) after registration
-  int rounds = 0;          ///< library calls made
-  bool converged = false;  ///< the last call moved the model by less than round_tolerance
-  /// The library reported fewer than 6 distinct correspondences in the first call (it then
-  /// leaves the pose unchanged): the result is the start.
+  int iterations = 0;      ///< iterations made
+  bool converged = false;  ///< the last iteration moved the model by less than the tolerance
+  /// Fewer than 3 pairs within the maximum distance at some iteration: the pose is left where it
+  /// was (at the start if it happened first).
   bool too_few_correspondences = false;
-  double residual = 0.0;  ///< the library's residual of the last call (its scaled units)
+  int correspondences = 0;  ///< pairs used by the last iteration
+  double fitness = 0.0;     ///< mean squared pair distance at the result (PCL's fitness score)
 };
 
 /// Registers the dense `model` cloud (object frame) to the observed `cloud` (world), starting
