@@ -4,8 +4,8 @@
 //   ugrasp estimate --shape SPEC --cloud FILE --viewpoint X,Y,Z [--sigma S] [--iterations N]
 //                   [--per-neighborhood M] [--keep-fraction F] [--max-particles P]
 //                   [--max-final-particles P] [--hold-zoom-ess F] [--min-ess E]
-//                   [--max-points P] [--scene scene.yaml] [--seed K] [--threads T]
-//                   [-o particles.json] [--ply FILE]
+//                   [--max-points P] [--scene scene.yaml] [--time-limit S] [--seed K]
+//                   [--threads T] [-o particles.json] [--ply FILE]
 //
 // Writes particles.json (ugrasp.particles/1) to -o FILE or stdout, and with --ply the particles
 // as small coordinate frames coloured by weight. A progress bar goes to stderr when stderr is a
@@ -13,7 +13,9 @@
 // or the file and field, and no output file is written. With --scene the scene file's table and
 // obstacles are a prior (include/ugrasp/estimate/cloud_prior.hpp). When the best particle does
 // not fit the noise model or the object (goodness_of_fit.hpp), a warning goes to stderr and
-// the file says so (`fit`, never ready_to_grasp); the exit code stays 0.
+// the file says so (`fit`, never ready_to_grasp); the exit code stays 0. With --time-limit the
+// series stops after the iteration that spends it: the files hold that iteration's weighted set,
+// particles.json says "time_limit_reached": true, and the exit code is 3 (docs/cli.md).
 #include <unistd.h>
 
 #include <cmath>
@@ -42,7 +44,7 @@ struct EstimateArgs {
   std::string shape, cloud, viewpoint;
   std::string sigma = "0.005", iterations = "35", per_neighborhood = "15", keep_fraction = "0.8";
   std::string seed = "1", threads = "0", max_particles, max_final_particles, ray_stretch = "1";
-  std::string output, ply, hold_zoom, min_ess, max_points, scene;
+  std::string output, ply, hold_zoom, min_ess, max_points, scene, time_limit;
   bool no_fold = false;
 };
 
@@ -84,6 +86,28 @@ void warn_on_implausible_extent(const std::vector<Vec3>& points, const AnyShape&
                  cloud_name.c_str(), extent, kMaxDiameters, diameter);
 }
 
+// Memory grows with the cloud as read (the file's bytes and 24 bytes per point; docs/hardening.md
+// "Huge inputs"); the likelihood only ever holds --max-points of them. Above this many points
+// say so, and thin before the estimate's own copies (run_estimate).
+constexpr std::size_t kHugeCloudPoints = 1000000;
+
+void warn_on_huge_cloud(std::size_t points, std::size_t max_points, const std::string& name) {
+  if (points <= kHugeCloudPoints) return;
+  if (max_points != 0)
+    std::fprintf(stderr,
+                 "ugrasp estimate: warning: %s holds %zu points; the estimate uses a random %zu "
+                 "of them (--max-points): thin the cloud before (e.g. a voxel grid) to save "
+                 "memory and reading time\n",
+                 name.c_str(), points, max_points);
+  else
+    std::fprintf(stderr,
+                 "ugrasp estimate: warning: %s holds %zu points and --max-points 0 uses every "
+                 "one: each of the estimate's potential evaluations visits them all\n",
+                 name.c_str(), points);
+}
+
+constexpr double kMaxTimeLimit = 86400.0;  // s: a day; longer is a typo, not a budget
+
 int run_estimate(const EstimateArgs& a) {
   const double t_start = estimate::monotonic_seconds();
   // 1. Options, before any file is read.
@@ -124,6 +148,12 @@ int run_estimate(const EstimateArgs& a) {
       throw InputError("--max-points",
                        "must be 0 (never thin) or at least 3 (got " + a.max_points + ")");
   }
+  if (!a.time_limit.empty()) {
+    opt.series.time_limit = io::parse_number(a.time_limit, "--time-limit");
+    if (!(opt.series.time_limit > 0.0 && opt.series.time_limit <= kMaxTimeLimit))
+      throw InputError("--time-limit", "must be a positive number of seconds, at most 86400 (got " +
+                                           a.time_limit + ")");
+  }
   opt.series.fold_continuous_symmetry = !a.no_fold;
   if (!a.output.empty() && a.output == a.ply)
     throw InputError("--ply", "must differ from the -o file");
@@ -139,13 +169,14 @@ int run_estimate(const EstimateArgs& a) {
       opt.scene.boxes.push_back({b.name, b.pose, b.size});
   }
   const AnyShape shape = io::load_shape(a.shape, "--shape");
-  const PointCloud cloud = io::read_point_cloud(a.cloud);
+  PointCloud cloud = io::read_point_cloud(a.cloud);
   if (cloud.skipped_nan_points > 0)
     std::fprintf(stderr,
                  "ugrasp estimate: warning: %s: skipped %zu of %zu points with x, y and z all "
                  "NaN (no depth in an organised cloud)\n",
                  a.cloud.c_str(), cloud.skipped_nan_points,
                  cloud.skipped_nan_points + cloud.points.size());
+  warn_on_huge_cloud(cloud.points.size(), opt.thinning.max_points, a.cloud);
   Vec3 viewpoint;
   std::string viewpoint_source = "--viewpoint";
   if (!a.viewpoint.empty()) {
@@ -159,15 +190,27 @@ int run_estimate(const EstimateArgs& a) {
   }
   estimate::validate_estimate_input(cloud.points, viewpoint, opt, a.cloud);
   warn_on_implausible_extent(cloud.points, shape, a.cloud);
+  // A huge cloud is thinned here, before the estimate copies it (twice): the same subset, as
+  // this is the thinning the estimate applies, and a thinned cloud passes through it unchanged.
+  // With a scene the points on its boxes go first, so the estimate thins.
+  const std::size_t read_points = cloud.points.size();
+  const bool thinned_here =
+      opt.scene.boxes.empty() && read_points > kHugeCloudPoints && opt.thinning.max_points != 0;
+  if (thinned_here)
+    cloud.points = estimate::thin_cloud(cloud.points, opt.thinning.max_points).points;
 
   // 3. Estimate.
   ProgressBar bar;
-  const estimate::PoseEstimate est = std::visit(
+  estimate::PoseEstimate est = std::visit(
       [&](const auto& s) {
         return estimate::estimate_pose(s, cloud.points, viewpoint, opt,
                                        [&bar](int done, int total) { bar.update(done, total); });
       },
       shape);
+  if (thinned_here) {
+    est.input_points = read_points;
+    est.thinned = true;
+  }
 
   // 4. Outputs: everything is formatted before anything is written.
   estimate::ParticlesFileContext ctx;
@@ -193,6 +236,13 @@ int run_estimate(const EstimateArgs& a) {
                  "ugrasp estimate: warning: the cloud does not fit the model (%s); the "
                  "estimate is not ready to grasp\n",
                  est.fit.reason.c_str());
+  if (est.series.time_limit_reached) {
+    std::fprintf(stderr,
+                 "ugrasp estimate: the time limit (%s s) bound after iteration %zu of %d: the "
+                 "output holds that iteration's particles (time_limit_reached)\n",
+                 a.time_limit.c_str(), est.series.trace.size(), opt.series.iterations);
+    return 3;
+  }
   return 0;
 }
 
@@ -229,6 +279,9 @@ CommandRegistration reg_estimate(
                      "Thin denser clouds to this many points (random subset); 0 = never (400)");
       app.add_option("--scene", args->scene,
                      "Scene file (ugrasp.scene/1): its table and obstacles are a prior");
+      app.add_option("--time-limit", args->time_limit,
+                     "Stop the series after the iteration that spends this many seconds and "
+                     "write its particles, exit 3 (none)");
       app.add_flag("--no-fold", args->no_fold,
                    "Sample rotations about a continuous symmetry axis too (slower)");
       app.add_option("--seed", args->seed, "Random seed (1)");

@@ -3,13 +3,16 @@
 // p(S | T, X) for one hand pose at one object pose (Eq. 8).
 //
 //   ugrasp grasp --shape SPEC --particles particles.json --scene scene.yaml
-//                [--mode robust|best-particle] [--representatives K] [--threads T] [-o grasps.json]
+//                [--mode robust|best-particle] [--representatives K] [--time-limit S]
+//                [--threads T] [-o grasps.json]
 //   ugrasp grasp-check --shape SPEC --object-pose X,Y,Z,QW,QX,QY,QZ --hand-pose X,Y,Z,QW,QX,QY,QZ
 //                [--scene scene.yaml]
 //
 // Everything is read and checked before any simulation; bad input exits 2 naming the file and
 // field, no reachable collision-free hand pose exits 3 with the counts, and no output file is
-// written then.
+// written then. With --time-limit the candidates are examined in blocks until the time is
+// spent: grasps.json holds the grasps found so far with "time_limit_reached": true (and
+// counts.not_examined), and the exit code is 3.
 #include <cstdint>
 #include <iostream>
 #include <memory>
@@ -29,7 +32,7 @@ namespace {
 struct GraspArgs {
   std::string shape, particles, scene, output;
   std::string mode = "robust";
-  std::string representatives = "200", threads = "0", seed = "1";
+  std::string representatives = "200", threads = "0", seed = "1", time_limit;
   SimulationArgs simulation;
 };
 
@@ -61,11 +64,14 @@ ordered_json plan_json(const grasp::GraspPlan& plan, const GraspArgs& a,
                        {"stop_whole_finger", sim.stop_whole_finger}}},
                      {"ik", {{"solutions", o.ik.solutions}, {"max_attempts", o.ik.max_attempts}}},
                      {"clearance", o.clearance},
+                     {"time_limit", o.time_limit},
                      {"threads", o.threads}};
   j["counts"] = {{"sampled", plan.counts.sampled},
                  {"unreachable", plan.counts.unreachable},
                  {"colliding", plan.counts.colliding},
-                 {"scored", plan.counts.scored}};
+                 {"scored", plan.counts.scored},
+                 {"not_examined", plan.counts.not_examined}};
+  j["time_limit_reached"] = plan.time_limit_reached;
   const auto& r = plan.representatives;
   j["reduction"] = {{"method", o.mode == grasp::ScoreMode::kRobust
                                    ? "stratified resampling along a 6-D Hilbert order"
@@ -113,6 +119,12 @@ int run_grasp(const GraspArgs& a) {
   o.threads = static_cast<unsigned>(io::parse_count(a.threads, 0, 1024, "--threads"));
   o.representatives.seed = io::parse_count(a.seed, 0, UINT64_MAX, "--seed");
   o.simulation = a.simulation.resolve();
+  if (!a.time_limit.empty()) {
+    o.time_limit = io::parse_number(a.time_limit, "--time-limit");
+    if (!(o.time_limit > 0.0 && o.time_limit <= 86400.0))
+      throw InputError("--time-limit", "must be a positive number of seconds, at most 86400 (got " +
+                                           a.time_limit + ")");
+  }
   io::check_output_path(a.output.empty() || a.output == "-" ? "" : a.output);
 
   // 2. Inputs: scene (robot, arm, table), shape, particles and their shape echo.
@@ -137,7 +149,7 @@ int run_grasp(const GraspArgs& a) {
                                .environment = scene_environment(scene),
                                .start_joints = scene.start_joints};
   const grasp::GraspPlan plan = grasp::plan_grasps(pb, o);
-  if (plan.counts.scored == 0)
+  if (plan.counts.scored == 0 && !plan.time_limit_reached)
     throw NoSolution("no reachable, collision-free hand pose: sampled " +
                      std::to_string(plan.counts.sampled) + ", unreachable " +
                      std::to_string(plan.counts.unreachable) + ", colliding " +
@@ -147,6 +159,13 @@ int run_grasp(const GraspArgs& a) {
   const std::string text =
       plan_json(plan, a, o, pf, robot.model.hand(robot.hand), describe(shape)).dump(1) + "\n";
   io::write_output(a.output, text);
+  if (plan.time_limit_reached) {
+    std::cerr << "ugrasp grasp: the time limit (" << a.time_limit << " s) bound with "
+              << plan.counts.not_examined << " of " << plan.counts.sampled
+              << " hand poses not examined: the output holds the " << plan.grasps.size()
+              << " grasps found so far (time_limit_reached)\n";
+    return 3;
+  }
   return 0;
 }
 
@@ -205,6 +224,9 @@ CommandRegistration reg_grasp(
       app.add_option("--representatives", args->representatives,
                      "Particles kept for Eq. 7, K in [1, 100000] (200)");
       app.add_option("--seed", args->seed, "Seed of the representatives' draws (1)");
+      app.add_option("--time-limit", args->time_limit,
+                     "Stop examining hand poses after this many seconds, write the grasps "
+                     "found so far and exit 3 (none)");
       app.add_option("--threads", args->threads, "Worker threads, 0 = all cores (0)");
       app.add_option("-o,--output", args->output, "grasps.json (default: stdout)");
       args->simulation.add_to(app);

@@ -7,8 +7,9 @@
 //
 // Everything is read and checked before planning; bad input exits 2 naming the file and field.
 // The grasps are tried best first, each searched in its share of the time limit; exit 3 when
-// none of them is reached (no valid pre-grasp, or no path within its share). No output file is
-// written then.
+// none of them is reached. When no grasp has a valid pre-grasp no output file is written; when
+// the searches ran out of time, path.json lists the grasps tried with "time_limit_reached":
+// true and no waypoints.
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -151,11 +152,13 @@ ordered_json stats_json(const plan::PathStats& s) {
           {"min_hypotheses_clearance", s.min_hypotheses_clearance}};
 }
 
+// `g` is the grasp reached; null when the time limit bound before any was (no waypoints).
 ordered_json path_json(const plan::ReachPath& r, const PlanArgs& a,
-                       const plan::ReachPlannerOptions& o, const plan::GraspTarget& g,
+                       const plan::ReachPlannerOptions& o, const plan::GraspTarget* g,
                        const std::string& shape) {
   ordered_json j;
   j["format"] = "ugrasp.path/1";
+  j["time_limit_reached"] = g == nullptr;
   j["parameters"] = {{"scene", a.scene},
                      {"particles", a.particles},
                      {"grasps", a.grasps},
@@ -186,10 +189,15 @@ ordered_json path_json(const plan::ReachPath& r, const PlanArgs& a,
                        {"cost_threshold", std::isfinite(o.bitrrt.cost_threshold)
                                               ? ordered_json(o.bitrrt.cost_threshold)
                                               : ordered_json(nullptr)}}}};
-  j["grasp_index"] = r.grasp_index;
-  j["grasp"] = {{"hand_pose", pose_json(g.palm)},
-                {"approach", vec_json(g.approach)},
-                {"arm_joints", joints_json(g.arm_joints)}};
+  if (g) {
+    j["grasp_index"] = r.grasp_index;
+    j["grasp"] = {{"hand_pose", pose_json(g->palm)},
+                  {"approach", vec_json(g->approach)},
+                  {"arm_joints", joints_json(g->arm_joints)}};
+  } else {
+    j["grasp_index"] = nullptr;
+    j["grasp"] = nullptr;
+  }
   j["skipped_grasps"] = r.skipped;
   ordered_json tried = ordered_json::array();
   for (const auto& t : r.attempts)
@@ -262,11 +270,23 @@ int run_plan(const PlanArgs& a) {
                               .grasps = grasps,
                               .start_source = scene.path,
                               .grasps_source = a.grasps};
-  const plan::ReachPath path = plan::plan_reach(pb, o);
+  plan::ReachPath path;
+  try {
+    path = plan::plan_reach(pb, o);
+  } catch (const plan::ReachNotFound& e) {
+    if (!e.time_limit_reached()) throw;  // no grasp had a valid goal: more time cannot help
+    // Every search ran out of its time share: write the grasps tried, no waypoints, exit 3.
+    io::write_output(a.output, path_json(e.tried(), a, o, nullptr, describe(shape)).dump(1) + "\n");
+    std::cerr << "ugrasp plan: the time limit (" << o.time_limit
+              << " s) bound before any grasp was reached; the output lists the grasps tried "
+                 "(time_limit_reached): "
+              << e.what() << "\n";
+    return 3;
+  }
 
   // 4. Output.
   const std::string text =
-      path_json(path, a, o, grasps[std::size_t(path.grasp_index)], describe(shape)).dump(1) + "\n";
+      path_json(path, a, o, &grasps[std::size_t(path.grasp_index)], describe(shape)).dump(1) + "\n";
   io::write_output(a.output, text);
   return 0;
 }

@@ -149,6 +149,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   par["fold_continuous_symmetry"] = sp.fold_continuous_symmetry;
   par["seed"] = sp.seed;
   par["threads"] = sp.threads;
+  par["time_limit"] = sp.time_limit;
   if (sp.initial_centre) par["initial_centre"] = pose(*sp.initial_centre);
   const AnalysisParams& ap = o.analysis;
   par["analysis"] = {{"link_radius", ap.link_radius},
@@ -280,6 +281,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   j["zoom_holds"] = sr.zoom_holds;
   j["final_temperature"] = sr.final_temperature;
   j["tempered_iterations"] = sr.tempered_iterations;
+  j["time_limit_reached"] = sr.time_limit_reached;
   // One line per particle and per iteration, the rest indented: readable, and a few MB at most.
   std::string out = "{\n";
   bool first = true;

@@ -402,6 +402,8 @@ void validate(const ScalingSeriesParams& p) {
     fail("min_effective_particles must be >= 0");
   if (p.max_particles < 1) fail("max_particles must be >= 1");
   if (p.max_final_particles < 1) fail("max_final_particles must be >= 1");
+  if (!(p.time_limit >= 0.0) || !std::isfinite(p.time_limit))
+    fail("time_limit must be >= 0 and finite");
   if (p.initial_centre && (!p.initial_centre->translation.allFinite() ||
                            !p.initial_centre->rotation.coeffs().allFinite()))
     fail("initial_centre must be finite");
@@ -468,14 +470,22 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     result.tempered_iterations += tr.tempered ? 1 : 0;
     if (final_step) result.final_temperature = tr.temperature;
     tr.effective_sample_size = annealed_weights(potentials, tr.temperature, weights);
+    // Out of time: this weighted cover is the set (ScalingSeriesParams::time_limit).
+    const bool out_of_time =
+        !final_step && params.time_limit > 0.0 && seconds_since(t_start) >= params.time_limit;
+    const bool last_step = final_step || out_of_time;
+    if (out_of_time) {
+      result.time_limit_reached = true;
+      result.final_temperature = tr.temperature;
+    }
     // δ_n = zoom·δ_{n−1}, or δ_{n−1} when this capped cover's weights are still flat.
-    tr.held = !final_step && tr.capped && params.hold_zoom_ess_fraction < 1.0 &&
+    tr.held = !last_step && tr.capped && params.hold_zoom_ess_fraction < 1.0 &&
               tr.effective_sample_size >=
                   params.hold_zoom_ess_fraction * static_cast<double>(particles.size());
     result.zoom_holds += tr.held ? 1 : 0;
-    const BallRadius next = final_step || tr.held ? radius : scaled(radius, params.zoom);
+    const BallRadius next = last_step || tr.held ? radius : scaled(radius, params.zoom);
 
-    if (!final_step) {
+    if (!last_step) {
       // |X̄| resampling draws; when the next cover is predicted to exceed the cap (at this
       // cover's acceptance rate), only as many as it can serve with capped_draws_per_survivor
       // particles per ball.
@@ -499,6 +509,7 @@ ScalingSeriesResult run_scaling_series(const PoseBallMetric& metric, const Pose&
     tr.seconds = seconds_since(t0);
     result.trace.push_back(tr);
     if (progress) progress(n, last);
+    if (out_of_time) break;
   }
 
   const std::vector<Pose>& particles = cover.particles;

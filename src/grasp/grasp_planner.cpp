@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 
 #include "ugrasp/core/error.hpp"
@@ -46,6 +47,8 @@ GraspPlan plan_grasps(const GraspProblem& pb, const GraspPlannerOptions& o) {
     throw InputError(model.file,
                      "hands." + pb.hand + ".grasp: missing (approach, centre, postures)");
   if (!(o.clearance >= 0.0)) throw InputError("clearance", "must be >= 0");
+  if (!(o.time_limit >= 0.0) || !std::isfinite(o.time_limit))
+    throw InputError("time_limit", "must be >= 0 s and finite");
   const unsigned threads = resolve_threads(o.threads);
 
   GraspPlan plan;
@@ -56,49 +59,7 @@ GraspPlan plan_grasps(const GraspProblem& pb, const GraspPlannerOptions& o) {
   const auto candidates = sample_hand_poses(pb.object, pb.most_likely, *hand->grasp(), o.poses);
   plan.counts.sampled = static_cast<int>(candidates.size());
 
-  // 2. Reachable (IK within the limits) and collision-free with the hand open.
-  enum class Status { kUnreachable, kColliding, kFeasible };
-  std::vector<Status> status(candidates.size(), Status::kUnreachable);
-  std::vector<robot::JointVector> joints(candidates.size());
-  const robot::IkSolver ik(*chain, o.ik);
-  robot::IkOptions ik_options = o.ik;
-  if (pb.start_joints.size() == std::size_t(chain->num_joints()))
-    ik_options.initial = Eigen::Map<const Eigen::VectorXd>(pb.start_joints.data(),
-                                                           Eigen::Index(pb.start_joints.size()));
-  const robot::JointVector open = hand->posture(hand->grasp()->open);
-  parallel_for(candidates.size(), threads, [&](std::size_t i) {
-    robot::IkOptions io = ik_options;
-    io.seed = o.ik.seed + i;  // per-candidate stream: independent of the thread count
-    // One solution first (most poses need no other); more only when its arm collides.
-    io.solutions = 1;
-    robot::IkResult r = ik.solve(candidates[i].palm, io);
-    if (!r.solved()) return;
-    status[i] = Status::kColliding;
-    const bool hand_hits = touches_environment(posed_hand(*hand, candidates[i].palm, open),
-                                               pb.environment, o.clearance);
-    if (hand_hits) return;
-    for (int pass = 0; pass < 2; ++pass) {
-      for (const auto& s : r.solutions) {
-        if (touches_environment(posed_chain(*chain, s.joints), pb.environment, o.clearance))
-          continue;
-        status[i] = Status::kFeasible;
-        joints[i] = s.joints;
-        return;
-      }
-      if (pass > 0 || o.ik.solutions <= 1) return;
-      io.solutions = o.ik.solutions;
-      r = ik.solve(candidates[i].palm, io);
-    }
-  });
-  std::vector<std::size_t> feasible;
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (status[i] == Status::kUnreachable) ++plan.counts.unreachable;
-    if (status[i] == Status::kColliding) ++plan.counts.colliding;
-    if (status[i] == Status::kFeasible) feasible.push_back(i);
-  }
-  plan.counts.scored = static_cast<int>(feasible.size());
-
-  // 3. The representatives of the distribution, or the best particle alone.
+  // The representatives of the distribution, or the best particle alone (step 4 below).
   if (o.mode == ScoreMode::kRobust) {
     plan.representatives = estimate::select_representatives(pb.particles, o.representatives);
   } else {
@@ -111,26 +72,80 @@ GraspPlan plan_grasps(const GraspProblem& pb, const GraspPlannerOptions& o) {
   const auto& reps = plan.representatives;
   const std::size_t k = reps.poses.size();
 
-  // 4. Eq. (7): one simulation per (pose, representative), each in its own slot.
-  std::vector<std::uint8_t> success(feasible.size() * k, 0);
-  parallel_for(success.size(), threads, [&](std::size_t n) {
-    success[n] = sim.succeeds(candidates[feasible[n / k]].palm, reps.poses[n % k]) ? 1 : 0;
-  });
-  std::vector<GraspOutcome> at_best(feasible.size());
-  parallel_for(feasible.size(), threads, [&](std::size_t i) {
-    at_best[i] = sim.simulate(candidates[feasible[i]].palm, pb.most_likely);
-  });
-  for (std::size_t i = 0; i < feasible.size(); ++i) {
-    Grasp g;
-    g.pose = candidates[feasible[i]];
-    g.arm_joints = joints[feasible[i]];
-    for (std::size_t j = 0; j < k; ++j)
-      if (success[i * k + j]) {
-        g.score += reps.weights[j];
-        ++g.successes;
+  const robot::IkSolver ik(*chain, o.ik);
+  robot::IkOptions ik_options = o.ik;
+  if (pb.start_joints.size() == std::size_t(chain->num_joints()))
+    ik_options.initial = Eigen::Map<const Eigen::VectorXd>(pb.start_joints.data(),
+                                                           Eigen::Index(pb.start_joints.size()));
+  const robot::JointVector open = hand->posture(hand->grasp()->open);
+  // Steps 2-4 per block of candidates (one block without a time limit). Every candidate's
+  // result depends on its index alone, so the blocking changes no grasp.
+  const std::size_t block = o.time_limit > 0.0 ? kTimeLimitBlock : candidates.size();
+  for (std::size_t lo = 0; lo < candidates.size(); lo += block) {
+    if (lo > 0 && o.time_limit > 0.0 && seconds_since(t0) >= o.time_limit) {
+      plan.time_limit_reached = true;
+      plan.counts.not_examined = static_cast<int>(candidates.size() - lo);
+      break;
+    }
+    const std::size_t n = std::min(block, candidates.size() - lo);
+    // 2. Reachable (IK within the limits) and collision-free with the hand open.
+    enum class Status { kUnreachable, kColliding, kFeasible };
+    std::vector<Status> status(n, Status::kUnreachable);
+    std::vector<robot::JointVector> joints(n);
+    parallel_for(n, threads, [&](std::size_t b) {
+      const std::size_t i = lo + b;
+      robot::IkOptions io = ik_options;
+      io.seed = o.ik.seed + i;  // per-candidate stream: independent of the thread count
+      // One solution first (most poses need no other); more only when its arm collides.
+      io.solutions = 1;
+      robot::IkResult r = ik.solve(candidates[i].palm, io);
+      if (!r.solved()) return;
+      status[b] = Status::kColliding;
+      const bool hand_hits = touches_environment(posed_hand(*hand, candidates[i].palm, open),
+                                                 pb.environment, o.clearance);
+      if (hand_hits) return;
+      for (int pass = 0; pass < 2; ++pass) {
+        for (const auto& s : r.solutions) {
+          if (touches_environment(posed_chain(*chain, s.joints), pb.environment, o.clearance))
+            continue;
+          status[b] = Status::kFeasible;
+          joints[b] = s.joints;
+          return;
+        }
+        if (pass > 0 || o.ik.solutions <= 1) return;
+        io.solutions = o.ik.solutions;
+        r = ik.solve(candidates[i].palm, io);
       }
-    g.at_best = std::move(at_best[i]);
-    plan.grasps.push_back(std::move(g));
+    });
+    std::vector<std::size_t> feasible;  // indices into this block
+    for (std::size_t b = 0; b < n; ++b) {
+      if (status[b] == Status::kUnreachable) ++plan.counts.unreachable;
+      if (status[b] == Status::kColliding) ++plan.counts.colliding;
+      if (status[b] == Status::kFeasible) feasible.push_back(b);
+    }
+    plan.counts.scored += static_cast<int>(feasible.size());
+
+    // 4. Eq. (7): one simulation per (pose, representative), each in its own slot.
+    std::vector<std::uint8_t> success(feasible.size() * k, 0);
+    parallel_for(success.size(), threads, [&](std::size_t m) {
+      success[m] = sim.succeeds(candidates[lo + feasible[m / k]].palm, reps.poses[m % k]) ? 1 : 0;
+    });
+    std::vector<GraspOutcome> at_best(feasible.size());
+    parallel_for(feasible.size(), threads, [&](std::size_t f) {
+      at_best[f] = sim.simulate(candidates[lo + feasible[f]].palm, pb.most_likely);
+    });
+    for (std::size_t f = 0; f < feasible.size(); ++f) {
+      Grasp g;
+      g.pose = candidates[lo + feasible[f]];
+      g.arm_joints = joints[feasible[f]];
+      for (std::size_t j = 0; j < k; ++j)
+        if (success[f * k + j]) {
+          g.score += reps.weights[j];
+          ++g.successes;
+        }
+      g.at_best = std::move(at_best[f]);
+      plan.grasps.push_back(std::move(g));
+    }
   }
   std::stable_sort(plan.grasps.begin(), plan.grasps.end(), [](const Grasp& a, const Grasp& b) {
     if (a.score != b.score) return a.score > b.score;

@@ -575,6 +575,8 @@ ReachPath plan_reach(const ReachProblem& pb, const ReachPlannerOptions& o) {
   // Grasps best first: goals for a batch of `threads` grasps at a time (IK in parallel), then a
   // search of each grasp with goals in its time share until one is reached.
   ReachPath out;
+  out.representatives = int(reps.poses.size());
+  out.extent = extent;
   const unsigned threads = resolve_threads(o.threads);
   std::vector<Goal> goals;
   std::vector<JointVector> raw;
@@ -621,12 +623,16 @@ ReachPath plan_reach(const ReachProblem& pb, const ReachPlannerOptions& o) {
       out.attempts.push_back(std::move(at));
     }
   }
-  if (raw.empty())
-    throw NoSolution(std::string(searched == 0 ? "no grasp has a valid pre-grasp configuration"
-                                               : "no grasp reached") +
-                     " (" + std::to_string(out.attempts.size()) + " of " +
-                     std::to_string(pb.grasps.size()) + " tried, " + std::to_string(searched) +
-                     " searched within " + std::to_string(o.time_limit) + " s):" + failures);
+  if (raw.empty()) {
+    out.total_seconds = seconds_since(t0);
+    throw ReachNotFound(std::string(searched == 0 ? "no grasp has a valid pre-grasp configuration"
+                                                  : "no grasp reached") +
+                            " (" + std::to_string(out.attempts.size()) + " of " +
+                            std::to_string(pb.grasps.size()) + " tried, " +
+                            std::to_string(searched) + " searched within " +
+                            std::to_string(o.time_limit) + " s):" + failures,
+                        out, searched > 0);
+  }
 
   // The planned part, its post-processing, then the approach of the goal it reached.
   const auto tpp = Clock::now();

@@ -2,8 +2,8 @@
 // synth -> estimate -> grasp: the path's ends, every waypoint and every segment re-checked at 10x
 // the planner's resolution, the same path for a seed at any thread count, OMPL's BiTRRT stuck at
 // the high-cost goal, bad input (exit 2, no output file), a goal inside the table and no path in
-// the time limit (exit 3). The BiTRRT-vs-RRTConnect comparison over 20 seeds is in
-// test_reach_planner.cpp (in process, cheaper).
+// the time limit (exit 3, the grasps tried written). The BiTRRT-vs-RRTConnect comparison over 20
+// seeds is in test_reach_planner.cpp (in process, cheaper).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -307,13 +307,35 @@ TEST(CliPlan, SceneArmTheRobotLacksExitsTwo) {
   EXPECT_THAT(r.err, HasSubstr("icub.yaml"));
 }
 
-TEST(CliPlan, NoPathWithinTheTimeLimitExitsThree) {
+// The searches run out of time: exit 3, and path.json lists the grasps tried, flagged, with no
+// waypoints. A limit that does not bind gives the usual path, the flag false.
+TEST(CliPlan, NoPathWithinTheTimeLimitWritesTheGraspsTriedAndExitsThree) {
   const std::string out = path("late_path.json");
   fs::remove(out);
   const CliRun r = plan_cli("--time-limit 1e-7 -o " + out);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_THAT(r.err, HasSubstr("no path"));
-  EXPECT_FALSE(fs::exists(out));
+  EXPECT_THAT(r.err, HasSubstr("time limit"));
+  ASSERT_TRUE(fs::exists(out));
+  const auto j = nlohmann::json::parse(read(out));
+  EXPECT_EQ(j["format"], "ugrasp.path/1");
+  EXPECT_EQ(j["time_limit_reached"], true);
+  EXPECT_TRUE(j["waypoints"].empty());
+  EXPECT_TRUE(j["grasp_index"].is_null());
+  ASSERT_FALSE(j["grasps_tried"].empty());
+  for (const auto& t : j["grasps_tried"]) {
+    EXPECT_EQ(t["reached"], false);
+    if (t["goal_states"].get<int>() > 0) {
+      EXPECT_THAT(t["outcome"].get<std::string>(), HasSubstr("no path within its time share"));
+    }
+  }
+  EXPECT_EQ(j["parameters"]["time_limit"], 1e-7);
+
+  const CliRun ok = plan_cli("--time-limit 5 --seed 7 --threads 2");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const auto jo = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(jo["time_limit_reached"], false);
+  EXPECT_FALSE(jo["waypoints"].empty());
 }
 
 }  // namespace

@@ -128,6 +128,13 @@ struct ScalingSeriesParams {
   bool fold_continuous_symmetry = true;
   /// V_0's centre; default the cloud barycentre with identity orientation (Appendix A).
   std::optional<Pose> initial_centre;
+  /// Wall-clock budget for the series (s); 0 = none. It is checked after each iteration n < N
+  /// has weighted its cover: once the budget is spent the series stops there and returns that
+  /// cover as the set, with its weights at τ_n (final_temperature records it, so the weights
+  /// stay ∝ exp(log_likelihood / τ)), its balls (radius δ_{n−1}, final_radius) as the support,
+  /// and time_limit_reached set. Iteration 1 always runs, so there is always a set. A budget
+  /// that does not bind leaves the result unchanged. Range >= 0, finite; default 0.
+  double time_limit = 0.0;
   /// Worker threads for the potentials (0 = hardware concurrency). The result does not depend
   /// on it.
   unsigned threads = 0;
@@ -194,6 +201,9 @@ struct ScalingSeriesResult {
   /// τ of the returned weights: 1 unless the final cover's weights had to be tempered
   /// (ScalingSeriesParams::min_effective_particles); the weights are ∝ exp(log_likelihood / τ).
   double final_temperature = 1.0;
+  /// ScalingSeriesParams::time_limit ran out: the set is the cover of iteration trace.size(),
+  /// not the final one.
+  bool time_limit_reached = false;
   std::size_t potential_evaluations = 0;
   double seconds = 0.0;
 };

@@ -15,6 +15,7 @@
 // Thread-safety: plan_grasps may run concurrently on different inputs. Lifetime: nothing is kept.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -51,13 +52,24 @@ struct GraspPlannerOptions {
   ScoreMode mode = ScoreMode::kRobust;
   /// Worker threads, 0 = all cores.
   unsigned threads = 0;
+  /// Wall-clock budget (s); 0 = none. With a budget the candidates are examined (IK, collision,
+  /// Eq. 7) in blocks of kTimeLimitBlock in sampling order, and the budget is checked between
+  /// blocks: once spent, the plan holds the grasps of the blocks done (the first block always
+  /// runs), counts.not_examined the rest, and time_limit_reached is set. The grasps of a block
+  /// do not depend on the blocking, so a budget that does not bind changes nothing. Range >= 0.
+  double time_limit = 0.0;
 };
+
+/// Candidates per block when GraspPlannerOptions::time_limit is set.
+inline constexpr std::size_t kTimeLimitBlock = 32;
 
 struct GraspCounts {
   int sampled = 0;
   int unreachable = 0;
   int colliding = 0;
   int scored = 0;
+  /// Sampled but not examined: the time limit ran out first.
+  int not_examined = 0;
 };
 
 struct Grasp {
@@ -77,6 +89,8 @@ struct GraspPlan {
   std::vector<Grasp> grasps;
   estimate::RepresentativeSet representatives;
   Pose most_likely;
+  /// GraspPlannerOptions::time_limit ran out before every candidate was examined.
+  bool time_limit_reached = false;
   double seconds = 0.0;
 };
 

@@ -60,8 +60,10 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "ugrasp/core/error.hpp"
 #include "ugrasp/estimate/estimate.hpp"
 #include "ugrasp/estimate/representatives.hpp"
 #include "ugrasp/grasp/grasp_simulation.hpp"
@@ -245,11 +247,27 @@ struct ReachPath {
   double extent = 0.0;      ///< the joint space's maximum extent (rad)
 };
 
+/// What plan_reach throws when no grasp is reached: a NoSolution (exit 3) that also carries the
+/// grasps tried (`tried().attempts` and `skipped`; no waypoints). time_limit_reached() is true
+/// when at least one grasp was searched: a search ends without a path only when its time share
+/// runs out, so more time might have reached it; false when no grasp had a valid goal.
+class ReachNotFound : public NoSolution {
+ public:
+  ReachNotFound(const std::string& what, ReachPath tried, bool time_limit_reached)
+      : NoSolution(what), tried_(std::move(tried)), time_limit_reached_(time_limit_reached) {}
+  const ReachPath& tried() const { return tried_; }
+  bool time_limit_reached() const { return time_limit_reached_; }
+
+ private:
+  ReachPath tried_;
+  bool time_limit_reached_;
+};
+
 /// Plans the reach. Throws InputError(start_source, "start_joints: ...") for start joints of the
 /// wrong count, outside the limits or constraints, or in collision; InputError(grasps_source,
 /// "grasps...") for no grasps or arm joints of the wrong count; InputError for a robot without
-/// the chain or hand and for options out of range; NoSolution, naming every grasp tried and why
-/// it failed, when none of them is reached (no valid goal, or no path within its time share).
+/// the chain or hand and for options out of range; ReachNotFound, naming every grasp tried and
+/// why it failed, when none of them is reached (no valid goal, or no path within its time share).
 ReachPath plan_reach(const ReachProblem& problem, const ReachPlannerOptions& options = {});
 
 }  // namespace ugrasp::plan
