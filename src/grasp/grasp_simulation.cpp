@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "fcl_bodies.hpp"
+#include "mesh_distance.hpp"
 #include "segment_math.hpp"
 #include "ugrasp/shape/fcl_geometry.hpp"
 
@@ -120,6 +121,9 @@ struct GraspSimulator::Impl {
   AnyShape model;  // the object's shape
   FclShape object_geometry;
   bool object_is_mesh = false;
+  // Exact segment–surface distances of a mesh object (mesh_distance.hpp), in place of FCL's
+  // per-triangle GJK inside the closing; empty for primitives and on the reference path.
+  detail::SegmentMeshDistance mesh_distance;
   double object_radius = 0.0;         // about the object frame's origin
   Vec3 object_centre = Vec3::Zero();  // bounding-box centre, object frame (torque origin)
   Pose object_box;                    // the object's bounding box, object frame
@@ -162,6 +166,8 @@ struct GraspSimulator::Impl {
       environment.push_back({e.name, e.pose, 0.5 * e.size, detail::fcl_box(e.size)});
     object_geometry = fcl_geometry(model, MeshCollisionModel::kTriangles);
     object_is_mesh = std::holds_alternative<TriangleMesh>(model);
+    if (object_is_mesh && options.broad_phase)
+      mesh_distance = detail::SegmentMeshDistance(std::get<TriangleMesh>(model));
     std::visit(
         [&](const auto& s) {
           object_radius = s.bounding_radius();
@@ -427,12 +433,20 @@ struct GraspSimulator::Impl {
 
   // Distance of a capsule to the object (≤ 0 when they overlap), or a lower bound when that is
   // farther than kExactBelow. Convex primitives: the segment's distance to the solid, minimised
-  // along the segment (convex in t), minus the radius; meshes: FCL.
-  double capsule_object(const Segment& s, const FclShape& caps, const Local& at) const {
+  // along the segment (convex in t), minus the radius; meshes: mesh_distance (FCL on the
+  // reference path). A mesh distance at or above `cutoff` (> 0) may be reported as +inf: the
+  // caller needs only what comes below it.
+  double capsule_object(const Segment& s, const FclShape& caps, const Local& at,
+                        double cutoff = kInf) const {
     const double bound =
         detail::point_segment_distance(at.object.translation, s.a, s.b) - s.radius - object_radius;
     if (bound > kExactBelow) return bound;
-    if (object_is_mesh) return capsule_object_exact(s, caps, at.object, false);
+    if (object_is_mesh) {
+      if (mesh_distance.empty()) return capsule_object_exact(s, caps, at.object, false);
+      if (bound >= cutoff) return kInf;
+      return mesh_distance.distance(at.in_object(s.a), at.in_object(s.b), cutoff + s.radius) -
+             s.radius;
+    }
     const Vec3 a = at.in_object(s.a), b = at.in_object(s.b);
     // Tighter bounds before the exact search: a cylinder lies inside the capsule of its radius
     // about its axis segment; a box's distance from the segment's midpoint, less half the
@@ -513,21 +527,37 @@ struct GraspSimulator::Impl {
     return false;
   }
 
-  // Nearest object or environment over the capsules of f that still move at t.
+  // Nearest object or environment over the capsules of f that still move at t. With
+  // `touch_only` only whether the distance is <= 0 is asked: the search stops at the first
+  // touching body, and a positive distance comes back as some positive value.
   Nearest moving_nearest(int f, const FingerState& st, double t, const std::vector<Segment>& seg,
-                         const Local& at, std::vector<Nearest>* per_body = nullptr) const {
+                         const Local& at, std::vector<Nearest>* per_body = nullptr,
+                         bool touch_only = false) const {
     Nearest n;
     if (per_body) per_body->assign(seg.size(), Nearest{});
-    for (std::size_t k = 0; k < seg.size(); ++k) {
+    // Distal bodies first: the fingertip is most often the nearest, and the cut-off below
+    // prunes more once it is known (the order changes no result).
+    for (std::size_t k = seg.size(); k-- > 0;) {
       if (!body_moving(fingers[f], st, k, t)) continue;
       const FclShape& caps = fingers[f].capsules[k].geometry;
-      Nearest nk{capsule_object(seg[k], caps, at), FingerStop::kObject};
+      Nearest env;
       for (std::size_t e = 0; e < environment.size(); ++e) {
         const double de = capsule_environment(seg[k], at.environment[e], environment[e].half);
-        if (de < nk.distance) nk = {de, FingerStop::kEnvironment};
+        if (de < env.distance) env = {de, FingerStop::kEnvironment};
       }
+      // The object's distance matters only below the nearest thing found so far (the step) and
+      // below 0 (a stop): a mesh query is cut off above both, with a 1 nm margin so that
+      // rounding cannot hide a value that would have been the minimum. The minimum, each
+      // body's sign and what it touches are the same as without the cut-off.
+      constexpr double kMargin = 1e-9;
+      const double known = touch_only ? 0.0 : std::min(n.distance, env.distance);
+      const double cutoff =
+          options.broad_phase && known < kInf ? std::max(known, 0.0) + kMargin : kInf;
+      Nearest nk{capsule_object(seg[k], caps, at, cutoff), FingerStop::kObject};
+      if (env.distance < nk.distance) nk = env;
       if (per_body) (*per_body)[k] = nk;
       if (nk.distance < n.distance) n = nk;
+      if (touch_only && options.broad_phase && n.distance <= 0.0) break;
     }
     return n;
   }
@@ -601,7 +631,8 @@ struct GraspSimulator::Impl {
         double hi = s1;
         const double lo = bisect(s, s1, [&](double mid) {
           const bool touching =
-              moving_nearest(f, st, mid, finger_at(f, mid, st.motor_stop, scratch, frames), at)
+              moving_nearest(f, st, mid, finger_at(f, mid, st.motor_stop, scratch, frames), at,
+                             nullptr, true)
                   .distance <= 0.0;
           if (touching) hi = mid;
           return touching;
@@ -802,8 +833,11 @@ struct GraspSimulator::Impl {
         if (detail::point_segment_distance(at.object.translation, sk.a, sk.b) - sk.radius -
                 object_radius <=
             0.0) {
-          double d = object_is_mesh ? capsule_object_exact(sk, caps.geometry, at.object, true)
-                                    : capsule_object(sk, caps.geometry, at);
+          // A mesh's depth comes from FCL's collide(), asked only when the exact distance says
+          // the capsule overlaps the surface (a positive distance is never a penetration).
+          double d = capsule_object(sk, caps.geometry, at);
+          if (object_is_mesh && (d <= 0.0 || mesh_distance.empty()))
+            d = capsule_object_exact(sk, caps.geometry, at.object, true);
           if (inside_mesh(0.5 * (sk.a + sk.b), at.object)) d = -kInf;
           if (note_penetration(d, caps.name)) return penetrates();
         }

@@ -1,12 +1,21 @@
 // The simulation's fast paths against references: the closed-form capsule-box distance against
-// dense sampling, and SimulationOptions::broad_phase against the reference path (every query
-// made) on random hand and object poses.
+// dense sampling, the segment-mesh distance against brute force, dense sampling and FCL, and
+// SimulationOptions::broad_phase against the reference path (every query made) on random hand
+// and object poses.
 #include <gtest/gtest.h>
 
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <cmath>
+#include <limits>
 #include <random>
 
+#include "../../src/grasp/mesh_distance.hpp"
 #include "../../src/grasp/segment_math.hpp"
 #include "grasp_test_util.hpp"
+#include "ugrasp/io/object_file.hpp"
+#include "ugrasp/shape/fcl_geometry.hpp"
 
 namespace ugrasp::grasp {
 namespace {
@@ -61,6 +70,83 @@ TEST(FastPath, SegmentBoxDistanceMatchesDenseSampling) {
   // A degenerate segment is a point.
   EXPECT_NEAR(detail::segment_box_distance(a, a, h).distance,
               (a.cwiseAbs() - h).cwiseMax(0.0).norm(), 1e-15);
+}
+
+const TriangleMesh& horse_mesh() {
+  static const TriangleMesh mesh = std::get<TriangleMesh>(
+      io::load_object_file(std::string(UGRASP_DATA_DIR) + "/objects/horse.yaml").shape);
+  return mesh;
+}
+
+double brute_force_segment_mesh(const TriangleMesh& mesh, const Vec3& a, const Vec3& b) {
+  double best = 1e300;
+  const auto& v = mesh.vertices();
+  for (const auto& t : mesh.triangles())
+    best = std::min(best, detail::segment_triangle_distance(a, b, v[t[0]], v[t[1]], v[t[2]]));
+  return best;
+}
+
+// Segments around the horse (the bounding box grown by 2 cm, up to 4 cm long): the tree's answer
+// is the brute-force minimum over the triangles bit for bit, with and without a cut-off; the
+// closed form lies between the densely sampled distance and that less half the spacing; FCL's
+// capsule-BVH distance (what the simulation used before) agrees to 10 nm.
+TEST(FastPath, SegmentMeshDistanceIsExactOnTheHorse) {
+  const TriangleMesh& mesh = horse_mesh();
+  const detail::SegmentMeshDistance tree(mesh);
+  const Eigen::AlignedBox3d box = mesh.bounding_box();
+  const FclGeometry fcl_mesh = fcl_geometry(mesh);
+  constexpr double kRadius = 1e-3;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int pierced = 0, apart = 0, compared_with_fcl = 0;
+  double worst_fcl = 0.0;
+  for (int n = 0; n < 400; ++n) {
+    Vec3 centre;
+    for (int i = 0; i < 3; ++i) centre[i] = box.min()[i] - 0.02 + u(rng) * (box.sizes()[i] + 0.04);
+    const Vec3 half = 0.02 * u(rng) * uniform_in(rng, 1.0).normalized();
+    const Vec3 a = centre - half, b = centre + half;
+    const double exact = tree.distance(a, b);
+    ASSERT_EQ(exact, brute_force_segment_mesh(mesh, a, b)) << n;
+    const double cutoff = 0.03 * u(rng);
+    ASSERT_EQ(tree.distance(a, b, cutoff),
+              exact < cutoff ? exact : std::numeric_limits<double>::infinity())
+        << n;
+    // Dense samples of the segment against every triangle: the distance is 1-Lipschitz in t.
+    constexpr int kSamples = 300;
+    double sampled = 1e300;
+    const auto& v = mesh.vertices();
+    for (int i = 0; i <= kSamples; ++i) {
+      const Vec3 p = a + (double(i) / kSamples) * (b - a);
+      for (const auto& t : mesh.triangles())
+        sampled = std::min(sampled, detail::point_triangle_distance(p, v[t[0]], v[t[1]], v[t[2]]));
+    }
+    ASSERT_LE(exact, sampled + 1e-15) << n;
+    ASSERT_GE(exact, sampled - 0.5 * (b - a).norm() / kSamples - 1e-15) << n;
+    (exact == 0.0 ? pierced : apart) += 1;
+    if (exact > 2.0 * kRadius && (b - a).norm() > 1e-3) {
+      fcl::DistanceRequestd request;
+      request.gjk_solver_type = fcl::GST_INDEP;
+      request.distance_tolerance = 1e-9;
+      fcl::DistanceResultd result;
+      fcl::Transform3d tf = fcl::Transform3d::Identity();
+      tf.translation() = centre;
+      tf.linear() = Quat::FromTwoVectors(Vec3::UnitZ(), b - a).toRotationMatrix();
+      const auto placed = std::make_shared<fcl::Capsuled>(kRadius, (b - a).norm());
+      fcl::distance(fcl_mesh.get(), fcl::Transform3d::Identity(), placed.get(), tf, request,
+                    result);
+      worst_fcl = std::max(worst_fcl, std::abs(result.min_distance - (exact - kRadius)));
+      ++compared_with_fcl;
+    }
+  }
+  EXPECT_GT(pierced, 20);
+  EXPECT_GT(apart, 200);
+  EXPECT_GT(compared_with_fcl, 100);
+  EXPECT_LT(worst_fcl, 1e-6);
+  // The check can fail: the same segment against the mesh scaled by 1.01 is another distance.
+  const Vec3 a(box.max().x() + 0.01, 0.0, 0.0), b = a + Vec3(0.0, 0.0, 0.01);
+  EXPECT_GT(
+      std::abs(detail::SegmentMeshDistance(mesh.scaled(1.01)).distance(a, b) - tree.distance(a, b)),
+      1e-5);
 }
 
 // Whether two outcomes agree in everything simulate() reports.
@@ -132,6 +218,59 @@ TEST(FastPath, BroadPhaseGivesTheReferenceOutcomesOnTheGlueStickAndTheBall) {
   compare_paths(Cylinder(0.014, 0.1), 600, 2, true);
   std::srand(3);
   compare_paths(Sphere(0.02), 600, 3, true);
+}
+
+// On a mesh the fast path's distances are the closed form's, the reference path's FCL's (GJK,
+// within 0.3 µm of it above): outcomes could differ only where a finger's stop or a contact's
+// 1 mm test falls that close to a boundary. On 200 random horse poses (as above) they never do;
+// the only differences are the reference path's "penetration" of a palm whose centre lies
+// outside the mesh's bounding box (the inside-the-mesh test takes the nearest face's normal, which
+// can face away at an edge; the fast path asks it only for a palm near the bounding box).
+TEST(FastPath, MeshDistancesGiveTheFclOutcomesOnTheHorse) {
+  std::srand(4);
+  const TriangleMesh& mesh = horse_mesh();
+  const AnyShape horse = mesh;
+  const EnvironmentBox table{"table", Pose(Quat::Identity(), Vec3(-0.45, 0.0, -0.165)),
+                             Vec3(0.6, 1.2, 0.03)};
+  SimulationOptions reference;
+  reference.broad_phase = false;
+  const GraspSimulator fast(right_hand(), horse, {table}),
+      slow(right_hand(), horse, {table}, reference);
+  const Vec3 palm_centre =
+      std::get<robot::Box>(right_hand().palm_collision()[0].geometry).pose.translation;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::array<int, 5> outcomes{};
+  int same = 0, palm_outside_box = 0;
+  constexpr int kPairs = 200;
+  for (int n = 0; n < kPairs; ++n) {
+    const Quat q = Quat::UnitRandom();
+    const Pose object(q, Vec3(-0.3, 0.1, -0.05) + uniform_in(rng, 0.02));
+    const auto poses = sample_hand_poses(horse, object, *right_hand().grasp());
+    Pose palm = poses[std::size_t(u(rng) * double(poses.size())) % poses.size()].palm;
+    const Vec3 axis = uniform_in(rng, 1.0).normalized();
+    palm.rotation = Quat(Eigen::AngleAxisd(0.3 * u(rng), axis)) * palm.rotation;
+    palm.translation += uniform_in(rng, 0.025);
+    const GraspOutcome a = fast.simulate(palm, object), b = slow.simulate(palm, object);
+    ASSERT_EQ(fast.succeeds(palm, object), a.success) << "pair " << n;
+    ++outcomes[static_cast<int>(a.failed)];
+    if (a.failed == b.failed && a.finger_s == b.finger_s && a.finger_stop == b.finger_stop &&
+        a.contacts.size() == b.contacts.size()) {
+      ++same;
+      continue;
+    }
+    const bool outside = !mesh.bounding_box().contains(object.inverse_apply(palm * palm_centre));
+    EXPECT_TRUE(b.failed == GraspTest::kPenetration && std::isinf(b.penetration_depth) &&
+                b.penetrating_body == right_hand().palm_collision()[0].name && outside)
+        << "pair " << n << ": " << to_string(a.failed) << " vs " << to_string(b.failed) << " "
+        << b.penetrating_body;
+    palm_outside_box += outside;
+  }
+  EXPECT_EQ(same + palm_outside_box, kPairs);
+  EXPECT_GT(same, 180);
+  for (const GraspTest t :
+       {GraspTest::kPenetration, GraspTest::kNoContact, GraspTest::kForceClosure})
+    EXPECT_GT(outcomes[static_cast<int>(t)], 0) << to_string(t);
 }
 
 }  // namespace

@@ -11,7 +11,9 @@
 // step that ends in contact is bisected down to s_tolerance. The fingers are tabulated along s
 // in the palm frame, and the object and environment are moved into that frame once per call.
 // Distances are exact: closed-form for a capsule against a box (a convex piecewise quadratic
-// along its axis), a 1-D convex search for a cylinder, FCL (GJK) for meshes and the palm box;
+// along its axis), a 1-D convex search for a cylinder, closed-form segment–triangle distances
+// over a tree of bounding spheres for meshes (FCL's GJK for their depths and contact points, and
+// for the palm box);
 // a cheap lower bound (the object's bounding sphere, a box's distance) is used while a body is
 // far away. SimulationOptions::broad_phase skips the fingers that cannot reach anything.
 //
@@ -72,8 +74,11 @@ struct SimulationOptions {
   /// finger whose reach over the free closing (a bounding sphere from the tabulated sweep plus
   /// the Lipschitz margin) meets neither the object's bounding sphere nor an environment box
   /// closes as in the air; finger-pair contacts are reused while the pair's stops are unchanged;
-  /// succeeds() stops the penetration test at the first body beyond the tolerance. false is the
-  /// reference path (every query made); both give the same outcomes (tested on random poses).
+  /// succeeds() stops the penetration test at the first body beyond the tolerance; a mesh query
+  /// is cut off above the nearest body already found, and a bisection step stops at the first
+  /// touching body. false is the reference path (every query made, meshes' distances from FCL);
+  /// both give the same outcomes on primitives (tested on random poses); on meshes the exact
+  /// and FCL's distances differ by up to 0.3 µm, which moves a few outcomes (docs/grasp.md).
   bool broad_phase = true;
   FrictionModel friction;
 };
