@@ -31,10 +31,11 @@ if(UGRASP_BUILD_TESTS)
     endif()
     set_target_properties(ugrasp_test_${stage} PROPERTIES UNITY_BUILD ${UGRASP_UNITY_BUILD}
                                                           UNITY_BUILD_BATCH_SIZE 4)
-    if(UGRASP_TESTS_O1 AND CMAKE_BUILD_TYPE STREQUAL "Release")
-      # The code under test is in the libraries (and the four shapes' estimate in
-      # src/estimate/explicit_instantiations.cpp), compiled -O3; -O3 on the test bodies costs a
-      # third more compile time (docs/architecture.md "Build time").
+    # The code these tests run is in the libraries, compiled -O3 (the four shapes' estimate in
+    # src/estimate/explicit_instantiations.cpp); -O3 on the test bodies costs a third more compile
+    # time. The shape and estimate tests run header-only queries and likelihoods in their own
+    # loops (18 % more CPU at -O1, measured) and keep the build type's flags.
+    if(UGRASP_TESTS_O1 AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT stage MATCHES "^(shape|estimate)$")
       target_compile_options(ugrasp_test_${stage} PRIVATE -O1)
     endif()
     if(UGRASP_BUILD_APPS)

@@ -27,7 +27,11 @@
 #include "ugrasp/estimate/likelihood.hpp"
 #include "ugrasp/estimate/particle_analysis.hpp"
 #include "ugrasp/estimate/scaling_series.hpp"
+#include "ugrasp/shape/box.hpp"
+#include "ugrasp/shape/cylinder.hpp"
 #include "ugrasp/shape/shape.hpp"
+#include "ugrasp/shape/sphere.hpp"
+#include "ugrasp/shape/triangle_mesh.hpp"
 
 namespace ugrasp::estimate {
 
@@ -158,5 +162,22 @@ PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint
   detail::centre_to_model_frame(out, centre);
   return out;
 }
+
+// Explicit instantiation (as Sophus does): the stage's work for the four shapes of shape/, and for
+// them seen from their centre, is compiled once, in src/estimate/explicit_instantiations.cpp. A
+// translation unit that estimates a Box only instantiates the thin estimate_pose above; any other
+// Shape type is instantiated where it is used, as before.
+#define UGRASP_ESTIMATE_IN_FRAME(S)                                                           \
+  extern template void detail::estimate_in_frame<S>(const S&, std::vector<Vec3>, const Vec3&, \
+                                                    const EstimateOptions&,                   \
+                                                    const ProgressFunction&, PoseEstimate&);  \
+  extern template void detail::estimate_in_frame<CentredShape<S>>(                            \
+      const CentredShape<S>&, std::vector<Vec3>, const Vec3&, const EstimateOptions&,         \
+      const ProgressFunction&, PoseEstimate&);
+UGRASP_ESTIMATE_IN_FRAME(Box)
+UGRASP_ESTIMATE_IN_FRAME(Cylinder)
+UGRASP_ESTIMATE_IN_FRAME(Sphere)
+UGRASP_ESTIMATE_IN_FRAME(TriangleMesh)
+#undef UGRASP_ESTIMATE_IN_FRAME
 
 }  // namespace ugrasp::estimate
