@@ -1,6 +1,7 @@
 // The evaluation's files and statistics: per-scene rows (CSV, JSON), the aggregate (JSON: success
-// per method with 95 % Wilson intervals, the paired sign test, pose error of the single estimate,
-// truth coverage, success versus point count, per object), time per stage (JSON), a Markdown
+// per method with 95 % Wilson intervals, the paired sign tests of robust against each single
+// estimate, the pose errors of the best particle and of ICP, truth coverage, success versus point
+// count, per object), time per stage (JSON), a Markdown
 // report and PNG plots; shards (`--shard K/N` takes the scenes with index % N == K - 1) and
 // their merge. The aggregate is computed from the rows alone, in index order, so merging the
 // shards of a run gives byte for byte the aggregate of the unsharded run; timings are kept out
@@ -52,8 +53,9 @@ std::string rows_csv(const EvalRun& run);
 std::string rows_json(const EvalRun& run);
 std::string aggregate_json(const EvalRun& run);
 std::string timing_json(const EvalRun& run);
-/// The report: parameters, `command`, the comparison table, per object, success versus points,
-/// pose error, coverage, the scenes where best-particle succeeds and robust fails, timings.
+/// The report: parameters, `command`, the comparison table, per object, the two single
+/// estimates' pose errors, success versus points, coverage, the scenes where best-particle or
+/// ICP succeeds and robust fails, timings.
 std::string results_markdown(const EvalRun& run, const std::string& command);
 
 /// Writes rows.csv, rows.json, aggregate.json, timing.json, results.md,
