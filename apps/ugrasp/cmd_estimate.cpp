@@ -236,13 +236,11 @@ int run_estimate(const EstimateArgs& a) {
                  "ugrasp estimate: warning: the cloud does not fit the model (%s); the "
                  "estimate is not ready to grasp\n",
                  est.fit.reason.c_str());
-  if (est.series.time_limit_reached) {
-    std::fprintf(stderr,
-                 "ugrasp estimate: the time limit (%s s) bound after iteration %zu of %d: the "
-                 "output holds that iteration's particles (time_limit_reached)\n",
-                 a.time_limit.c_str(), est.series.trace.size(), opt.series.iterations);
-    return 3;
-  }
+  if (est.series.time_limit_reached)  // exit 3, the files written
+    throw NoSolution("the time limit (" + a.time_limit + " s) bound after iteration " +
+                     std::to_string(est.series.trace.size()) + " of " +
+                     std::to_string(opt.series.iterations) +
+                     ": the output holds that iteration's particles (time_limit_reached)");
   return 0;
 }
 

@@ -159,13 +159,12 @@ int run_grasp(const GraspArgs& a) {
   const std::string text =
       plan_json(plan, a, o, pf, robot.model.hand(robot.hand), describe(shape)).dump(1) + "\n";
   io::write_output(a.output, text);
-  if (plan.time_limit_reached) {
-    std::cerr << "ugrasp grasp: the time limit (" << a.time_limit << " s) bound with "
-              << plan.counts.not_examined << " of " << plan.counts.sampled
-              << " hand poses not examined: the output holds the " << plan.grasps.size()
-              << " grasps found so far (time_limit_reached)\n";
-    return 3;
-  }
+  if (plan.time_limit_reached)  // exit 3, the file written
+    throw NoSolution(
+        "the time limit (" + a.time_limit + " s) bound with " +
+        std::to_string(plan.counts.not_examined) + " of " + std::to_string(plan.counts.sampled) +
+        " hand poses not examined: the output holds the " + std::to_string(plan.grasps.size()) +
+        " grasps found so far (time_limit_reached)");
   return 0;
 }
 

@@ -277,11 +277,10 @@ int run_plan(const PlanArgs& a) {
     if (!e.time_limit_reached()) throw;  // no grasp had a valid goal: more time cannot help
     // Every search ran out of its time share: write the grasps tried, no waypoints, exit 3.
     io::write_output(a.output, path_json(e.tried(), a, o, nullptr, describe(shape)).dump(1) + "\n");
-    std::cerr << "ugrasp plan: the time limit (" << o.time_limit
-              << " s) bound before any grasp was reached; the output lists the grasps tried "
-                 "(time_limit_reached): "
-              << e.what() << "\n";
-    return 3;
+    throw NoSolution("the time limit (" + ugrasp::detail::format_number(o.time_limit) +
+                     " s) bound before any grasp was reached; the output lists the grasps tried "
+                     "(time_limit_reached): " +
+                     e.what());
   }
 
   // 4. Output.

@@ -193,8 +193,6 @@ StageRun run_stage(const std::string& name, std::vector<std::string> args) {
   std::streambuf* const saved = std::cout.rdbuf(captured.rdbuf());
   try {
     r.exit_code = fn();
-    // A stage returns 3 itself only when its --time-limit bound (its file says so).
-    if (r.exit_code == 3) r.message = "its time limit bound (time_limit_reached in its output)";
   } catch (const NoSolution& e) {
     r.exit_code = 3;
     r.message = e.what();

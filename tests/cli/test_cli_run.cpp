@@ -158,7 +158,8 @@ TEST(CliRun, ConfigOptionsReachTheirStages) {
 }
 
 TEST(CliRun, NoSolutionStopsTheChainAndKeepsWhatWasMade) {
-  // A reach planner given 1 ms finds no path (exit 3); what came before it is kept.
+  // A reach planner given 1 ms finds no path (exit 3); what came before it is kept, and path.json
+  // lists the grasps tried, flagged.
   const std::string dir = test_dir("ugrasp_run");
   const std::string cfg = dir + "/no_path.yaml";
   write_text(cfg, "plan: {time-limit: 0.001}\n");
@@ -175,7 +176,8 @@ TEST(CliRun, NoSolutionStopsTheChainAndKeepsWhatWasMade) {
             std::string::npos);
   EXPECT_TRUE(fs::exists(out + "/particles.json"));
   EXPECT_TRUE(fs::exists(out + "/grasps.json"));
-  EXPECT_FALSE(fs::exists(out + "/path.json"));
+  EXPECT_EQ(read_json(out + "/path.json")["time_limit_reached"], true);
+  EXPECT_TRUE(read_json(out + "/path.json")["waypoints"].empty());
 }
 
 TEST(CliRun, PairWithTooFewPointsIsNoSolutionNotBadInput) {
