@@ -2,7 +2,8 @@
 // (paper §3; include/ugrasp/estimate/estimate.hpp, docs/estimate.md).
 //
 //   ugrasp estimate --shape SPEC --cloud FILE --viewpoint X,Y,Z [--sigma S] [--iterations N]
-//                   [--per-neighborhood M] [--keep-fraction F] [--max-particles P]
+//                   [--per-neighborhood M] [--keep-fraction F] [--outlier-model trimmed|mixture]
+//                   [--outlier-fraction W] [--outlier-radius R] [--max-particles P]
 //                   [--max-final-particles P] [--hold-zoom-ess F] [--min-ess E]
 //                   [--max-points P] [--scene scene.yaml] [--time-limit S] [--seed K]
 //                   [--threads T] [-o particles.json] [--ply FILE]
@@ -45,6 +46,7 @@ struct EstimateArgs {
   std::string sigma = "0.005", iterations = "35", per_neighborhood = "15", keep_fraction = "0.8";
   std::string seed = "1", threads = "0", max_particles, max_final_particles, ray_stretch = "1";
   std::string output, ply, hold_zoom, min_ess, max_points, scene, time_limit;
+  std::string outlier_model = "trimmed", outlier_fraction, outlier_radius;
   bool no_fold = false;
 };
 
@@ -121,6 +123,22 @@ int run_estimate(const EstimateArgs& a) {
   opt.likelihood.keep_fraction = io::parse_number(a.keep_fraction, "--keep-fraction");
   if (!(opt.likelihood.keep_fraction > 0.0 && opt.likelihood.keep_fraction <= 1.0))
     throw InputError("--keep-fraction", "must be in (0, 1] (got " + a.keep_fraction + ")");
+  if (a.outlier_model == "mixture")
+    opt.likelihood.outlier_model = estimate::OutlierModel::kMixture;
+  else if (a.outlier_model != "trimmed")
+    throw InputError("--outlier-model",
+                     "must be trimmed or mixture (got \"" + a.outlier_model + "\")");
+  if (!a.outlier_fraction.empty()) {
+    opt.likelihood.outlier_fraction = io::parse_number(a.outlier_fraction, "--outlier-fraction");
+    if (!(opt.likelihood.outlier_fraction > 0.0 && opt.likelihood.outlier_fraction < 1.0))
+      throw InputError("--outlier-fraction", "must be in (0, 1) (got " + a.outlier_fraction + ")");
+  }
+  if (!a.outlier_radius.empty()) {
+    opt.likelihood.outlier_radius = io::parse_number(a.outlier_radius, "--outlier-radius");
+    if (!(opt.likelihood.outlier_radius > 0.0 && opt.likelihood.outlier_radius <= 100.0))
+      throw InputError("--outlier-radius",
+                       "must be in (0, 100] metres (got " + a.outlier_radius + ")");
+  }
   opt.series.iterations = static_cast<int>(io::parse_count(a.iterations, 1, 1000, "--iterations"));
   opt.series.per_neighborhood =
       static_cast<int>(io::parse_count(a.per_neighborhood, 1, 10000, "--per-neighborhood"));
@@ -263,6 +281,13 @@ CommandRegistration reg_estimate(
                      "Particles per delta-neighbourhood M (15)");
       app.add_option("--keep-fraction", args->keep_fraction,
                      "Fraction of best-explained points that count, (0, 1] (0.8)");
+      app.add_option("--outlier-model", args->outlier_model,
+                     "trimmed (the paper's: only --keep-fraction of the points count) or "
+                     "mixture (every point, Gaussian-uniform mixture) (trimmed)");
+      app.add_option("--outlier-fraction", args->outlier_fraction,
+                     "mixture: prior outlier fraction w, (0, 1) (0.3)");
+      app.add_option("--outlier-radius", args->outlier_radius,
+                     "mixture: outliers uniform in a ball of this radius, m (0.17320508, V0's)");
       app.add_option("--max-particles", args->max_particles,
                      "Cap on the particles of one iteration (3000)");
       app.add_option("--max-final-particles", args->max_final_particles,

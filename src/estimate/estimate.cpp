@@ -3,6 +3,7 @@
 #include "ugrasp/estimate/estimate.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -79,6 +80,34 @@ void centre_to_model_frame(PoseEstimate& out, const Vec3& centre) {
   a.mean = centre_to_model(a.mean, centre);
 }
 
+double mixture_inflation(const ScalingSeriesParams& params, int n) {
+  if (n > params.iterations) return 1.0;
+  const double ratio = params.initial_translation_radius * std::pow(params.zoom, n) /
+                       params.final_translation_radius;
+  return std::max(1.0, ratio * ratio);
+}
+
+double estimate_outlier_fraction(const std::vector<double>& e, double kappa) {
+  if (e.empty()) return 0.0;
+  double w = 0.5;
+  for (int step = 0; step < 1000; ++step) {
+    double sum = 0.0;
+    for (double ei : e) sum += w * kappa / ((1.0 - w) * std::exp(-0.5 * ei) + w * kappa);
+    const double next = sum / static_cast<double>(e.size());
+    const bool done = std::abs(next - w) < 1e-12;
+    w = next;
+    if (done) break;
+  }
+  return w;
+}
+
+std::size_t fit_point_count(const std::vector<double>& e, std::size_t kept, double crossover) {
+  if (!std::isfinite(crossover)) return kept;
+  const auto inliers = static_cast<std::size_t>(
+      std::count_if(e.begin(), e.end(), [&](double x) { return x < crossover; }));
+  return std::max(inliers, (e.size() + 1) / 2);
+}
+
 void apply_fit_verdict(PoseEstimate& out) {
   if (out.fit.consistent) return;
   Readiness& r = out.analysis.readiness;
@@ -125,6 +154,12 @@ void validate_estimate_input(const std::vector<Vec3>& points, const Vec3& viewpo
   const double f = options.likelihood.keep_fraction;
   if (!(f > 0.0 && f <= 1.0))
     throw InputError("keep-fraction", "must be in (0, 1] (got " + number(f) + ")");
+  const double w = options.likelihood.outlier_fraction;
+  if (!(w > 0.0 && w < 1.0))
+    throw InputError("outlier-fraction", "must be in (0, 1) (got " + number(w) + ")");
+  const double r = options.likelihood.outlier_radius;
+  if (!(r > 0.0 && r <= 100.0))
+    throw InputError("outlier-radius", "must be in (0, 100] metres (got " + number(r) + ")");
 
   const ScalingSeriesParams& p = options.series;
   if (p.iterations < 1)

@@ -131,7 +131,11 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   else
     par["sigma"] = o.likelihood.noise.sigma;
   par["ray_stretch"] = o.likelihood.noise.ray_stretch;
+  par["outlier_model"] =
+      o.likelihood.outlier_model == OutlierModel::kMixture ? "mixture" : "trimmed";
   par["keep_fraction"] = o.likelihood.keep_fraction;
+  par["outlier_fraction"] = o.likelihood.outlier_fraction;
+  par["outlier_radius"] = o.likelihood.outlier_radius;
   par["unexplained_distance"] = o.likelihood.unexplained_distance;
   const ScalingSeriesParams& sp = o.series;
   par["iterations"] = sp.iterations;
@@ -182,7 +186,8 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
                 {"kept_points", est.kept_points},
                 {"input_points", est.input_points},
                 {"scene_points_removed", est.scene_points_removed},
-                {"thinned", est.thinned}};
+                {"thinned", est.thinned},
+                {"outlier_fraction_estimate", est.outlier_fraction_estimate}};
 
   // The particles are written below straight from sr.particles (one line each): building 18 000
   // json objects and dumping them took ~0.1 s of a 0.6 s horse run of `ugrasp estimate`.

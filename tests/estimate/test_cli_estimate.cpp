@@ -153,23 +153,27 @@ TEST_F(EstimateCli, WritesParticlesJsonAndPly) {
 }
 
 // Same seed: the same particles.json with 1, 2 and 8 threads, byte for byte once the timing
-// and the thread count are left out; the viewpoint read from the cloud file.
+// and the thread count are left out; the viewpoint read from the cloud file. Both outlier
+// models.
 TEST_F(EstimateCli, ThreadCountDoesNotChangeTheResult) {
-  const std::string common = box_args() + " --iterations 12 --seed 9";
-  std::vector<std::string> texts;
-  for (const std::string threads : {"1", "2", "8"}) {
-    const std::string out = path("threads_" + threads + ".json");
-    ASSERT_EQ(run(common + " --threads " + threads + " -o " + out), 0) << err_;
-    std::ifstream in(out);
-    auto j = nlohmann::ordered_json::parse(in);
-    EXPECT_EQ(j.at("parameters").at("viewpoint_source"), "cloud file");
-    EXPECT_GT(j.at("particles").size(), 100u);
-    j.erase("timing");
-    j.at("parameters").erase("threads");
-    texts.push_back(j.dump(1));
+  for (const std::string model : {"trimmed", "mixture"}) {
+    const std::string common = box_args() + " --iterations 12 --seed 9 --outlier-model " + model;
+    std::vector<std::string> texts;
+    for (const std::string threads : {"1", "2", "8"}) {
+      const std::string out = path("threads_" + threads + ".json");
+      ASSERT_EQ(run(common + " --threads " + threads + " -o " + out), 0) << err_;
+      std::ifstream in(out);
+      auto j = nlohmann::ordered_json::parse(in);
+      EXPECT_EQ(j.at("parameters").at("viewpoint_source"), "cloud file");
+      EXPECT_EQ(j.at("parameters").at("outlier_model"), model);
+      EXPECT_GT(j.at("particles").size(), 100u);
+      j.erase("timing");
+      j.at("parameters").erase("threads");
+      texts.push_back(j.dump(1));
+    }
+    EXPECT_EQ(texts[0], texts[1]) << model;
+    EXPECT_EQ(texts[0], texts[2]) << model;
   }
-  EXPECT_EQ(texts[0], texts[1]);
-  EXPECT_EQ(texts[0], texts[2]);
 }
 
 TEST_F(EstimateCli, PrintsToStdoutWithoutOutputFile) {
@@ -212,6 +216,12 @@ TEST_F(EstimateCli, BadInputExitsTwoWithoutOutput) {
       {box_args() + vp + " --per-neighborhood 0", "--per-neighborhood"},
       {box_args() + vp + " --keep-fraction 0", "--keep-fraction"},
       {box_args() + vp + " --keep-fraction 1.5", "--keep-fraction"},
+      {box_args() + vp + " --outlier-model huber", "--outlier-model"},
+      {box_args() + vp + " --outlier-model mixture --outlier-fraction 0", "--outlier-fraction"},
+      {box_args() + vp + " --outlier-model mixture --outlier-fraction 1", "--outlier-fraction"},
+      {box_args() + vp + " --outlier-fraction x", "--outlier-fraction"},
+      {box_args() + vp + " --outlier-model mixture --outlier-radius 0", "--outlier-radius"},
+      {box_args() + vp + " --outlier-radius -1", "--outlier-radius"},
       {box_args() + vp + " --threads x", "--threads"},
       {box_args() + vp + " --threads 5000", "--threads"},
       {box_args() + vp + " --max-particles 0", "--max-particles"},

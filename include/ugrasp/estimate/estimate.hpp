@@ -15,7 +15,9 @@
 // options.series.threads worker threads. Lifetime: nothing is kept after it returns.
 #pragma once
 
+#include <atomic>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,9 @@ struct PoseEstimate {
   std::size_t kept_points = 0;
   /// The goodness-of-fit verdict on the best particle (consistent unless it failed).
   FitVerdict fit;
+  /// The outlier fraction at the best particle, estimated by EM under the Gaussian–uniform
+  /// mixture (likelihood.hpp; V from LikelihoodOptions::outlier_radius), whatever the model.
+  double outlier_fraction_estimate = 0.0;
   /// The model's centre c in its frame (centred_shape.hpp): the poses were sampled about it and
   /// converted to the model's frame, X_model = X_centre · T(−c). Zero for a centred model.
   Vec3 model_centre = Vec3::Zero();
@@ -84,8 +89,18 @@ namespace detail {
 /// Throws InputError("scene", ...) when fewer than kMinimumPoints remain.
 std::vector<Vec3> prepare_cloud(const std::vector<Vec3>& points, const EstimateOptions& options,
                                 PoseEstimate& out);
+/// τ_n of iteration n (1-based) as the Scaling Series schedules it, max(1, (δ_t,0·zoomⁿ/δ*_t)²),
+/// and 1 for the final cover (n > iterations): the mixture's noise inflation at that step.
+double mixture_inflation(const ScalingSeriesParams& params, int n);
 /// Marks `out` not ready when its fit failed.
 void apply_fit_verdict(PoseEstimate& out);
+/// EM for the mixture weight w given per-point potentials `e` and κ (likelihood.hpp):
+/// w ← mean of w·κ / ((1 − w)·e^{−e_i/2} + w·κ), from w = 0.5 to a fixed point (1e-12).
+double estimate_outlier_fraction(const std::vector<double>& e, double kappa);
+/// The points the fit test counts: `kept` when `crossover` is infinite (trimming), else the
+/// points with e_i below the mixture's crossover, but at least half of them (a cloud the best
+/// pose mostly leaves unexplained must fail).
+std::size_t fit_point_count(const std::vector<double>& e, std::size_t kept, double crossover);
 }  // namespace detail
 
 namespace detail {
@@ -100,7 +115,29 @@ void estimate_in_frame(const S& shape, std::vector<Vec3> points, const Vec3& vie
   out.kept_points = likelihood.kept_count();
   const PoseBallMetric metric(shape.symmetry(), options.series.fold_continuous_symmetry);
   const Pose centre = options.series.initial_centre.value_or(barycentre_pose(likelihood.points()));
-  if (options.scene.boxes.empty()) {
+  if (options.likelihood.outlier_model == OutlierModel::kMixture) {
+    // The mixture annealed by its noise (likelihood.hpp): iteration n's potential inflates C by
+    // τ_n, set between iterations (progress runs on this thread after each one).
+    std::atomic<double> inflation{mixture_inflation(options.series, 1)};
+    const std::optional<PenetrationTest> inside =
+        options.scene.boxes.empty()
+            ? std::nullopt
+            : std::optional<PenetrationTest>(
+                  std::in_place, object_surface_samples(shape, options.scene.surface_samples),
+                  shape.bounding_radius(), options.scene.boxes,
+                  options.scene.penetration_tolerance);
+    out.series = run_scaling_series(
+        metric, centre,
+        [&](const Pose& x) {
+          if (inside && inside->penetrates(x)) return std::numeric_limits<double>::infinity();
+          return likelihood.potential(x, inflation.load(std::memory_order_relaxed));
+        },
+        options.series,
+        [&](int done, int total) {
+          inflation.store(mixture_inflation(options.series, done + 1), std::memory_order_relaxed);
+          if (progress) progress(done, total);
+        });
+  } else if (options.scene.boxes.empty()) {
     out.series = run_scaling_series(
         metric, centre, [&likelihood](const Pose& x) { return likelihood.potential(x); },
         options.series, progress);
@@ -122,9 +159,13 @@ void estimate_in_frame(const S& shape, std::vector<Vec3> points, const Vec3& vie
   out.analysis = analyze_particles(out.series, shape.symmetry(), analysis);
   std::vector<double> e;
   likelihood.point_potentials(out.series.best.pose, e);
-  out.fit = fit_verdict(out.series.best.pose, e, likelihood.kept_count(), likelihood.points(),
-                        shape.bounding_radius(), largest_noise_std(options.likelihood.noise),
-                        options.fit);
+  out.outlier_fraction_estimate =
+      detail::estimate_outlier_fraction(e, likelihood.outlier_density_ratio());
+  const std::size_t fit_points =
+      detail::fit_point_count(e, likelihood.kept_count(), likelihood.mixture_crossover());
+  out.fit =
+      fit_verdict(out.series.best.pose, e, fit_points, likelihood.points(), shape.bounding_radius(),
+                  largest_noise_std(options.likelihood.noise), options.fit);
   apply_fit_verdict(out);
   out.analysis_seconds = monotonic_seconds() - t0;
 }

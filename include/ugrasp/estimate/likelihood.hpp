@@ -10,6 +10,14 @@
 // Eq. (5) is −½·potential/τ. The normalisation constant of Eq. (4) is the same for every pose
 // and is dropped; weights are normalised in the log domain by the Scaling Series.
 //
+// Heavy-tailed alternative (OutlierModel::kMixture, docs/estimate.md "Outliers"): every point
+// counts, each through a Gaussian–uniform mixture p(d_i) = (1 − w)·N(r_i; 0, C) + w/V, w the
+// prior outlier fraction and V the volume of a ball of radius outlier_radius about the object.
+// With λ = w/(1 − w)·(2π)^{3/2}·√det C / V, −2 log p(d_i) is, up to a constant,
+// φ(e_i) = 2 ln(1 + λ) − 2 ln(e^{−e_i/2} + λ): ≈ e_i near the surface (φ(0) = 0), never above
+// 2 ln(1 + 1/λ) (≈ 20 at the defaults), so a far point costs a bounded amount instead of
+// being dropped by rank. The data potential is Σ φ(e_i), Eq. (5)'s −½·potential/τ unchanged.
+//
 // Sensor covariance C (docs/design.md "Sensor noise"): σ²I by default (σ = 5 mm, read as a standard
 // deviation per axis), a full 3×3 world-frame matrix, or σ² stretched by k along each point's
 // viewing ray u_i = (d_i − viewpoint)/‖d_i − viewpoint‖: C_i = σ²(I + (k² − 1) u_i u_iᵀ), whose
@@ -27,6 +35,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -48,11 +57,25 @@ struct SensorNoise {
   double ray_stretch = 1.0;
 };
 
+/// How points the model does not explain are treated (docs/estimate.md "Outliers").
+enum class OutlierModel {
+  /// The paper's §3.2: only the ⌈keep_fraction·m⌉ best-explained points count.
+  kTrimmed,
+  /// Every point counts through the Gaussian–uniform mixture φ(e) (file comment).
+  kMixture,
+};
+
 struct LikelihoodOptions {
   SensorNoise noise;
+  OutlierModel outlier_model = OutlierModel::kTrimmed;
+  /// kMixture: the prior outlier fraction w. Range (0, 1); default 0.3.
+  double outlier_fraction = 0.3;
+  /// kMixture: outliers are uniform in a ball of this radius (m), V = 4/3·π·r³. Range
+  /// (0, 100]; default √3·0.1 m, the radius of the initial search ball V₀ (scaling_series.hpp).
+  double outlier_radius = 0.17320508075688773;
   /// Fraction of the points that count, per pose (the best-explained ones). Range (0, 1];
   /// default 0.8 (paper §3.2, "only the 80 % of the measurements with the highest likelihood
-  /// are kept"). 1 disables trimming.
+  /// are kept"). 1 disables trimming. kTrimmed only: the mixture counts every point.
   double keep_fraction = 0.8;
   /// A point with no visible model point (found == false: the viewpoint is inside the shape
   /// under this pose) costs the potential of a residual of this length along the sensor's
@@ -85,8 +108,13 @@ class PointCloudLikelihood {
       throw std::invalid_argument("likelihood: keep_fraction must be in (0, 1]");
     if (!(options.unexplained_distance > 0.0) || !std::isfinite(options.unexplained_distance))
       throw std::invalid_argument("likelihood: unexplained_distance must be positive");
+    if (!(options.outlier_fraction > 0.0 && options.outlier_fraction < 1.0))
+      throw std::invalid_argument("likelihood: outlier_fraction must be in (0, 1)");
+    if (!(options.outlier_radius > 0.0 && options.outlier_radius <= 100.0))
+      throw std::invalid_argument("likelihood: outlier_radius must be in (0, 100] m");
     const SensorNoise& n = options.noise;
     double min_variance;
+    double det_covariance;
     if (n.covariance) {
       const Mat3& c = *n.covariance;
       if (!c.allFinite() || (c - c.transpose()).norm() > 1e-12 * c.norm())
@@ -97,6 +125,7 @@ class PointCloudLikelihood {
       if (n.ray_stretch != 1.0)
         throw std::invalid_argument("likelihood: ray_stretch needs the isotropic sigma");
       information_ = c.inverse();
+      det_covariance = eig.eigenvalues().prod();
       mode_ = Mode::kFull;
       min_variance = eig.eigenvalues().minCoeff();
     } else {
@@ -106,6 +135,7 @@ class PointCloudLikelihood {
         throw std::invalid_argument("likelihood: ray_stretch must be >= 1");
       inv_sigma2_ = 1.0 / (n.sigma * n.sigma);
       min_variance = n.sigma * n.sigma;
+      det_covariance = std::pow(min_variance, 3) * n.ray_stretch * n.ray_stretch;
       if (n.ray_stretch != 1.0) {
         mode_ = Mode::kRay;
         ray_shrink_ = 1.0 - 1.0 / (n.ray_stretch * n.ray_stretch);
@@ -127,6 +157,16 @@ class PointCloudLikelihood {
     // 1 nm per metre of scale: far above the rounding of a surface point or of the distance.
     box_slack_ = 1e-9 * (1.0 + box_.diagonal().norm() + box_.center().norm());
     kept_ = kept_point_count(points_.size(), options.keep_fraction);
+    const double r = options.outlier_radius;
+    outlier_density_ratio_ = std::pow(2.0 * std::numbers::pi, 1.5) * std::sqrt(det_covariance) /
+                             (4.0 / 3.0 * std::numbers::pi * r * r * r);
+    if (options.outlier_model == OutlierModel::kMixture) {
+      mixture_ = true;
+      kept_ = points_.size();
+      const double w = options.outlier_fraction;
+      mixture_lambda_ = w / (1.0 - w) * outlier_density_ratio_;
+      mixture_offset_ = 2.0 * std::log1p(mixture_lambda_);
+    }
   }
 
   std::size_t point_count() const { return points_.size(); }
@@ -138,14 +178,29 @@ class PointCloudLikelihood {
   const S& shape() const { return shape_; }
   /// The potential charged for a point with no visible model point.
   double unexplained_potential() const { return unexplained_potential_; }
+  /// κ = (2π)^{3/2}·√det C / V: the uniform's density over the Gaussian's peak (any model).
+  double outlier_density_ratio() const { return outlier_density_ratio_; }
+  /// kMixture: λ = w/(1 − w)·κ (file comment); 0 for kTrimmed.
+  double mixture_lambda() const { return mixture_lambda_; }
+  /// The per-point potential that enters the sum: φ(e) for kMixture, e itself for kTrimmed.
+  double counted_potential(double e) const {
+    return mixture_ ? mixture_offset_ - 2.0 * std::log(std::exp(-0.5 * e) + mixture_lambda_) : e;
+  }
+  /// kMixture: e_i above which a point is more likely an outlier than not at the prior w,
+  /// (1 − w)·N = w/V ⇔ e = 2 ln(1/λ); +∞ for kTrimmed.
+  double mixture_crossover() const {
+    return mixture_ ? -2.0 * std::log(mixture_lambda_) : std::numeric_limits<double>::infinity();
+  }
 
-  /// e_i for every point (untrimmed), in cloud order: the terms of Eq. (6).
+  /// e_i for every point (untrimmed, before the mixture's φ), in cloud order: the terms of
+  /// Eq. (6).
   void point_potentials(const Pose& pose, std::vector<double>& out) const {
     out.resize(points_.size());
     for_each_term(pose, [&out](std::size_t i, double e) { out[i] = e; });
   }
 
-  /// The trimmed data potential of Eq. (6): the sum of the kept_count() smallest e_i. When at
+  /// kMixture: Σ φ(e_i) over all points. kTrimmed:
+  /// the trimmed data potential of Eq. (6): the sum of the kept_count() smallest e_i. When at
   /// most 8 points are trimmed (clouds of up to 40 points at 0.8) the trimmed ones are held
   /// back in a small array while the others are summed, no sort and no buffer; otherwise
   /// std::nth_element on a thread-local buffer. For shapes with costly queries (kCostlyQueries:
@@ -154,6 +209,10 @@ class PointCloudLikelihood {
   double potential(const Pose& pose) const {
     const std::size_t dropped = points_.size() - kept_;
     double sum = 0.0;
+    if (mixture_) {  // Σ φ(e_i) over every point
+      for_each_term(pose, [&](std::size_t, double e) { sum += counted_potential(e); });
+      return sum;
+    }
     if (dropped == 0) {
       for_each_term(pose, [&sum](std::size_t, double e) { sum += e; });
       return sum;
@@ -175,6 +234,23 @@ class PointCloudLikelihood {
                      scratch.end());
     for (std::size_t i = 0; i < kept_; ++i) sum += scratch[i];
     return sum;
+  }
+
+  /// kMixture at an annealing step: the mixture whose Gaussian has covariance s·C (s >= 1; the
+  /// Scaling Series' τ_n, so that this potential divided by τ_n is −2 log of that mixture, as
+  /// the trimmed Gaussian's is of N(0, τ_n·C)): Σ s·φ_s(e_i/s), φ_s with λ·s^{3/2}. Its cap
+  /// grows with s (≈ 20 at s = 1, 324 at s = 33), so early, coarse iterations keep the
+  /// Gaussian's wide basin and late ones the mixture's robustness. s = 1 is potential(pose);
+  /// kTrimmed ignores s.
+  double potential(const Pose& pose, double inflation) const {
+    if (!mixture_ || inflation == 1.0) return potential(pose);
+    const double lambda = mixture_lambda_ * inflation * std::sqrt(inflation);
+    const double offset = 2.0 * std::log1p(lambda), half_inverse = -0.5 / inflation;
+    double sum = 0.0;
+    for_each_term(pose, [&](std::size_t, double e) {
+      sum += offset - 2.0 * std::log(std::exp(half_inverse * e) + lambda);
+    });
+    return inflation * sum;
   }
 
   /// log p(D | X) up to a constant, at temperature τ (Eq. 5 with the potential divided by τ).
@@ -345,6 +421,10 @@ class PointCloudLikelihood {
   Eigen::AlignedBox3d box_;       // the shape's bounding box, object frame
   double box_slack_ = 0.0;        // subtracted from box distances (rounding)
   std::size_t kept_ = 0;
+  bool mixture_ = false;
+  double outlier_density_ratio_ = 0.0;
+  double mixture_lambda_ = 0.0;
+  double mixture_offset_ = 0.0;  // 2 ln(1 + λ): φ(0) = 0
 };
 
 }  // namespace ugrasp::estimate
