@@ -4,12 +4,13 @@
 //
 // Why not FCL: FCL answers a capsule against a BVHModel with one GJK run per leaf triangle it
 // cannot cull with its OBBRSS bounds; on the 152-triangle horse that was 80 % of the grasp
-// stage's time (docs/grasp.md "Speed"). Here the segment–triangle distance is in closed form
-// (the minimum is attained at a segment end point against the triangle, or at the segment
-// against one of the three edges, unless the segment pierces the triangle), and a binary tree of
-// bounding spheres built once per simulator culls the triangles that cannot beat the best so
-// far. Exact up to rounding; depth-first, nearer child first, so the order (and the result) is
-// the same on every call and every thread.
+// stage's time (docs/grasp.md, "The horse: mesh distances in closed form"). Here the
+// segment–triangle distance is in closed form (the minimum is attained at a segment end point
+// against the triangle, or at the segment against one of the three edges, unless the segment
+// pierces the triangle), and a binary tree of bounding spheres built once per simulator, then
+// each triangle's sphere and plane, cull the triangles that cannot beat the best so far.
+// Exact up to rounding; depth-first, nearer child first, so the order (and the result) is the
+// same on every call and every thread.
 #pragma once
 
 #include <algorithm>
