@@ -285,9 +285,9 @@ CommandRegistration reg_estimate(
                      "trimmed (the paper's: only --keep-fraction of the points count) or "
                      "mixture (every point, Gaussian-uniform mixture) (trimmed)");
       app.add_option("--outlier-fraction", args->outlier_fraction,
-                     "mixture: prior outlier fraction w, (0, 1) (0.3)");
+                     "mixture: prior outlier fraction w, (0, 1) (0.5)");
       app.add_option("--outlier-radius", args->outlier_radius,
-                     "mixture: outliers uniform in a ball of this radius, m (0.17320508, V0's)");
+                     "mixture: outliers uniform in a ball of this radius, m (0.05)");
       app.add_option("--max-particles", args->max_particles,
                      "Cap on the particles of one iteration (3000)");
       app.add_option("--max-final-particles", args->max_final_particles,

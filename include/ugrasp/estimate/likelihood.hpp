@@ -15,7 +15,7 @@
 // prior outlier fraction and V the volume of a ball of radius outlier_radius about the object.
 // With λ = w/(1 − w)·(2π)^{3/2}·√det C / V, −2 log p(d_i) is, up to a constant,
 // φ(e_i) = 2 ln(1 + λ) − 2 ln(e^{−e_i/2} + λ): ≈ e_i near the surface (φ(0) = 0), never above
-// 2 ln(1 + 1/λ) (≈ 20 at the defaults), so a far point costs a bounded amount instead of
+// 2 ln(1 + 1/λ) (≈ 11 at the defaults), so a far point costs a bounded amount instead of
 // being dropped by rank. The data potential is Σ φ(e_i), Eq. (5)'s −½·potential/τ unchanged.
 //
 // Sensor covariance C (docs/design.md "Sensor noise"): σ²I by default (σ = 5 mm, read as a standard
@@ -68,11 +68,13 @@ enum class OutlierModel {
 struct LikelihoodOptions {
   SensorNoise noise;
   OutlierModel outlier_model = OutlierModel::kTrimmed;
-  /// kMixture: the prior outlier fraction w. Range (0, 1); default 0.3.
-  double outlier_fraction = 0.3;
-  /// kMixture: outliers are uniform in a ball of this radius (m), V = 4/3·π·r³. Range
-  /// (0, 100]; default √3·0.1 m, the radius of the initial search ball V₀ (scaling_series.hpp).
-  double outlier_radius = 0.17320508075688773;
+  /// kMixture: the prior outlier fraction w. Range (0, 1); default 0.5 (with the radius below,
+  /// the best of w ∈ {0.3, 0.5, 0.7} × r ∈ {0.05, 0.17} m at 40 % outliers on `ugrasp synth`
+  /// box clouds; docs/estimate.md "Outliers").
+  double outlier_fraction = 0.5;
+  /// kMixture: outliers are uniform in a ball of this radius (m), V = 4/3·π·r³: the object's
+  /// neighbourhood. Range (0, 100]; default 0.05 m (cap 2 ln(1 + 1/λ) ≈ 11 at σ = 5 mm).
+  double outlier_radius = 0.05;
   /// Fraction of the points that count, per pose (the best-explained ones). Range (0, 1];
   /// default 0.8 (paper §3.2, "only the 80 % of the measurements with the highest likelihood
   /// are kept"). 1 disables trimming. kTrimmed only: the mixture counts every point.
@@ -239,7 +241,7 @@ class PointCloudLikelihood {
   /// kMixture at an annealing step: the mixture whose Gaussian has covariance s·C (s >= 1; the
   /// Scaling Series' τ_n, so that this potential divided by τ_n is −2 log of that mixture, as
   /// the trimmed Gaussian's is of N(0, τ_n·C)): Σ s·φ_s(e_i/s), φ_s with λ·s^{3/2}. Its cap
-  /// grows with s (≈ 20 at s = 1, 324 at s = 33), so early, coarse iterations keep the
+  /// grows with s (≈ 11 at s = 1, ≈ 58 at s = 33), so early, coarse iterations keep the
   /// Gaussian's wide basin and late ones the mixture's robustness. s = 1 is potential(pose);
   /// kTrimmed ignores s.
   double potential(const Pose& pose, double inflation) const {
