@@ -22,6 +22,7 @@ option(UGRASP_BUILD_APPS "Build the ugrasp command line" ON)
 option(UGRASP_INSTALL "Generate install rules" ${UGRASP_TOP_LEVEL})
 option(UGRASP_WERROR "Treat warnings as errors (CI)" OFF)
 option(UGRASP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(UGRASP_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 # Unity (jumbo) sources for the command line and the test programs: each of their files includes
 # CLI11 or GoogleTest, json and the stage headers, and parsing those dominated their build.
 option(UGRASP_UNITY_BUILD "Compile the command line and the tests as unity sources" ON)

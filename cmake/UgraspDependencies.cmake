@@ -58,7 +58,20 @@ add_library(ugrasp_warnings INTERFACE)
 target_compile_options(ugrasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                                  $<$<BOOL:${UGRASP_WERROR}>:-Werror>)
 if(UGRASP_SANITIZE)
-  target_compile_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+  # UBSan without its alignment and null checks: they double the build (a test source: 152 s of
+  # CPU with them, 78 s without; ASan alone 51 s) and the build already catches both another way:
+  # a null dereference is a SEGV ASan reports with its stack, and Eigen's own assertions (on in
+  # .ci/run's sanitizer build: -O1 -g1, no NDEBUG) catch a misaligned fixed-size object.
+  target_compile_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined
+                                                   -fno-sanitize=alignment,null -fno-omit-frame-pointer
                                                    -fno-sanitize-recover=undefined)
-  target_link_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined)
+  target_link_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined
+                                                -fno-sanitize=alignment,null)
+endif()
+if(UGRASP_SANITIZE_THREAD)
+  if(UGRASP_SANITIZE)
+    message(FATAL_ERROR "UGRASP_SANITIZE_THREAD and UGRASP_SANITIZE exclude each other (TSan cannot run with ASan)")
+  endif()
+  target_compile_options(ugrasp_warnings INTERFACE -fsanitize=thread)
+  target_link_options(ugrasp_warnings INTERFACE -fsanitize=thread)
 endif()
