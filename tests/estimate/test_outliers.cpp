@@ -231,8 +231,8 @@ TEST(OutlierModel, MixtureCoversTableLeftoversMoreOftenThanTrimming) {
 // The sweep behind docs/estimate.md "Outliers" (about 0.15 s per estimate on 2 cores).
 TEST(OutlierSweep, SlowTable) {
   const int seeds = std::stoi(env("UGRASP_OUTLIER_SEEDS", "20"));
-  const auto levels = split(env("UGRASP_OUTLIER_LEVELS", "0.1,0.3,0.4,0.5"));
-  const auto models = split(env("UGRASP_OUTLIER_MODELS", "trimmed,mixture:0.3"));
+  const auto levels = split(env("UGRASP_OUTLIER_LEVELS", "0,0.1,0.3,0.4,0.5"));
+  const auto models = split(env("UGRASP_OUTLIER_MODELS", "trimmed,mixture:0.5:0.05,trimmed:0.5"));
   const auto generators = split(env("UGRASP_OUTLIER_GENERATORS", "synth,table"));
   for (const std::string& g : generators) {
     for (const std::string& m : models) {
