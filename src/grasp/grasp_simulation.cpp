@@ -379,6 +379,10 @@ struct GraspSimulator::Impl {
     swept_radius = rad + r + vmax / (2.0 * kSteps);
   }
 
+  // Fingers whose flexion planes are this close to parallel are side by side (the iCub's
+  // index, middle, ring and little: 0-12 deg apart; its thumb: 28-35 deg from each).
+  static constexpr double kSideBySideAngle = 15.0 * M_PI / 180.0;
+
   // Pairs of fingers that come within reach of each other somewhere in [0, 1]²: a grid of
   // (s_f, s_g) with the Lipschitz margin (V_f + V_g) h / 2 rules the others out for good.
   void build_finger_pairs() {
@@ -391,8 +395,22 @@ struct GraspSimulator::Impl {
       for (int i = 0; i <= kGrid; ++i)
         table[f][i] = finger_segments(int(f), i * h, table[f][i], frames);
     }
+    // Each finger's flexion plane: through its tip at s = 0, 1/2 and 1 (unit normal).
+    std::vector<Vec3> plane_normal(fingers.size(), Vec3::Zero());
+    for (std::size_t f = 0; f < fingers.size(); ++f) {
+      if (table[f][0].empty()) continue;
+      const Vec3 t0 = table[f][0].back().b, t1 = table[f][kGrid / 2].back().b,
+                 t2 = table[f][kGrid].back().b;
+      const Vec3 n = (t1 - t0).cross(t2 - t0);
+      if (n.norm() > 1e-9) plane_normal[f] = n.normalized();
+    }
     for (int f = 0; f < int(fingers.size()); ++f)
       for (int g = f + 1; g < int(fingers.size()); ++g) {
+        // Side-by-side fingers slide past each other: their flexion planes are within
+        // kSideBySideAngle of parallel, so a contact between them has its normal across the
+        // planes, nearly perpendicular to the motion and far outside the friction cone (a
+        // sideways push, taken by the fingers' lateral compliance), not a stop.
+        if (std::abs(plane_normal[f].dot(plane_normal[g])) > std::cos(kSideBySideAngle)) continue;
         const double margin = 0.5 * (fingers[f].speed + fingers[g].speed) * h;
         bool can_touch = false;
         for (int i = 0; i <= kGrid && !can_touch; ++i)

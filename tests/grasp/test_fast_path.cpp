@@ -8,6 +8,7 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -268,8 +269,13 @@ TEST(FastPath, MeshDistancesGiveTheFclOutcomesOnTheHorse) {
   }
   EXPECT_EQ(same + palm_outside_box, kPairs);
   EXPECT_GT(same, 180);
-  for (const GraspTest t :
-       {GraspTest::kPenetration, GraspTest::kNoContact, GraspTest::kForceClosure})
+  // The sample meets every outcome but "no contact": since side-by-side fingers slide past each
+  // other (docs/grasp.md "Why the hand fails, by cause") a closing that reaches the horse's
+  // bounding box touches it.
+  std::printf("outcomes: %d %d %d %d %d\n", outcomes[0], outcomes[1], outcomes[2], outcomes[3],
+              outcomes[4]);
+  for (const GraspTest t : {GraspTest::kNone, GraspTest::kPenetration, GraspTest::kContactTiming,
+                            GraspTest::kForceClosure})
     EXPECT_GT(outcomes[static_cast<int>(t)], 0) << to_string(t);
 }
 

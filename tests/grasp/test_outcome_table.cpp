@@ -53,7 +53,7 @@ TEST(OutcomeTable, SampledPosesAtOnePoseSlow) {
   // docs/grasp.md's table, measured with this test.
   check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 32, 336}, 600},
-               {"ball", Sphere(0.02), {56, 112, 0, 581, 91}, 840}},
+               {"ball", Sphere(0.02), {112, 112, 0, 526, 90}, 840}},
               {});
 }
 
@@ -62,7 +62,7 @@ TEST(OutcomeTable, SampledPosesAtOnePoseStopWholeFingerSlow) {
   so.stop_whole_finger = true;
   check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 48, 320}, 600},
-               {"ball", Sphere(0.02), {56, 112, 0, 581, 91}, 840}},
+               {"ball", Sphere(0.02), {112, 112, 0, 526, 90}, 840}},
               so);
 }
 

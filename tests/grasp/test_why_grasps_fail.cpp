@@ -128,9 +128,28 @@ TEST(FailureDiagnosis, CausesOverThePlannersSampledPosesSlow) {
     const Tally t = diagnose(shape, {}, {});
     print(name, t);
     EXPECT_EQ(t.inward_normals, 0) << name;
-    EXPECT_EQ(t.cause[kPalmPenetrates] + t.cause[kNoContact], name == std::string("horse") ? 3 : 0)
+    EXPECT_EQ(t.cause[kPalmPenetrates] + t.cause[kNoContact], name == std::string("horse") ? 1 : 0)
         << name << ": the standoffs put the palm neither inside nor far from the object";
   }
+}
+
+TEST(FailureDiagnosis, SideBySideFingersCloseFullyInTheAir) {
+  // The hand closing on nothing. The middle and ring fingers, side by side (open: 2.8 mm apart,
+  // their flexion planes 5 deg from parallel), used to touch sideways at s = 0.273 and stop
+  // there: every grasp had them frozen at a quarter of their closing. They slide past each
+  // other (docs/grasp.md "Why the hand fails"): they close to s = 1. The thumb still stops on
+  // the fingers it lands on.
+  const GraspSimulator sim(right_hand(), Sphere(0.01));
+  const Pose far(Quat::Identity(), Vec3(10.0, 0.0, 0.0));
+  const GraspOutcome o = sim.simulate(Pose(), far);
+  for (int f = 0; f < right_hand().num_fingers(); ++f)
+    std::printf("%s: s %.3f, stopped by %s\n", right_hand().fingers()[f].name.c_str(),
+                o.finger_s[f], to_string(o.finger_stop[f]));
+  const auto& hand = right_hand();
+  EXPECT_EQ(o.finger_s[hand.finger_index("middle")], 1.0);
+  EXPECT_EQ(o.finger_stop[hand.finger_index("middle")], FingerStop::kNone);
+  EXPECT_EQ(o.finger_s[hand.finger_index("index")], 1.0);
+  EXPECT_EQ(o.finger_stop[hand.finger_index("thumb")], FingerStop::kFinger);
 }
 
 TEST(FailureDiagnosis, FlexionPlanesOfTheIcubFingers) {
