@@ -3,7 +3,7 @@
 // clouds (outliers uniform in the object's box grown by 3 cm) and table scenes (the outliers are
 // segmentation leftovers clustered on the table plane around the object, testing::table_scene),
 // which the mixture's prior was not chosen on. The fast tests count coverage on a few seeds;
-// `OutlierSweep.SlowTable` prints the table of docs/estimate.md "Outliers" (environment:
+// `OutlierSweep.DISABLED_Table` prints the table of docs/estimate.md "Outliers" (environment:
 // UGRASP_OUTLIER_SEEDS, _LEVELS, _MODELS, _GENERATORS).
 #include <gtest/gtest.h>
 
@@ -228,8 +228,9 @@ TEST(OutlierModel, MixtureCoversTableLeftoversMoreOftenThanTrimming) {
   EXPECT_GE(mix.best, 1);
 }
 
-// The sweep behind docs/estimate.md "Outliers" (about 0.15 s per estimate on 2 cores).
-TEST(OutlierSweep, SlowTable) {
+// The sweep behind docs/estimate.md "Outliers" (about 0.15 s per estimate on 2 cores). It is a
+// measurement that asserts nothing, so it is disabled: run it with --gtest_also_run_disabled_tests.
+TEST(OutlierSweep, DISABLED_Table) {
   const int seeds = std::stoi(env("UGRASP_OUTLIER_SEEDS", "20"));
   const auto levels = split(env("UGRASP_OUTLIER_LEVELS", "0,0.1,0.3,0.4,0.5"));
   const auto models = split(env("UGRASP_OUTLIER_MODELS", "trimmed,mixture:0.5:0.05,trimmed:0.5"));
