@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(ugrasp VERSION 0.1.0 DESCRIPTION "Grasp planning robust to object pose uncertainty" LANGUAGES C CXX)
 
-# C is enabled because some Debian CMake packages (PCL through VTK/MPI) probe MPI_C.
+# C is enabled for Debian CMake package configurations that probe a C compiler.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -23,11 +23,11 @@ option(UGRASP_INSTALL "Generate install rules" ${UGRASP_TOP_LEVEL})
 option(UGRASP_WERROR "Treat warnings as errors (CI)" OFF)
 option(UGRASP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(UGRASP_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
+option(UGRASP_FUZZ "Build the parsers' libFuzzer targets (clang; tests/fuzz)" OFF)
 # Unity (jumbo) sources for the command line and the test programs: each of their files includes
 # CLI11 or GoogleTest, json and the stage headers, and parsing those dominated their build.
 option(UGRASP_UNITY_BUILD "Compile the command line and the tests as unity sources" ON)
 option(UGRASP_TESTS_O1 "Compile the test programs (not the libraries or benchmarks) at -O1 in Release" ON)
-option(UGRASP_WITH_PCL "Build the PCL ICP baseline (expensive dependency)" OFF)
 
 find_program(UGRASP_CCACHE ccache)
 if(UGRASP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -64,7 +64,7 @@ if(UGRASP_BUILD_APPS)
   add_subdirectory(apps/ugrasp)
 endif()
 
-if(UGRASP_BUILD_TESTS OR UGRASP_BUILD_BENCHMARKS)
+if(UGRASP_BUILD_TESTS OR UGRASP_BUILD_BENCHMARKS OR UGRASP_FUZZ)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -48,11 +48,6 @@ if(NOT TARGET ugrasp_ompl)
   target_link_libraries(ugrasp_ompl INTERFACE ${OMPL_LIBRARIES})
 endif()
 
-if(UGRASP_WITH_PCL)
-  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)  # PCL's optional VTK dependency breaks generation (docs/design.md "Dependencies")
-  find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search registration)
-endif()
-
 # Warnings: on everywhere, errors in CI.
 add_library(ugrasp_warnings INTERFACE)
 target_compile_options(ugrasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
@@ -67,6 +62,12 @@ if(UGRASP_SANITIZE)
                                                    -fno-sanitize-recover=undefined)
   target_link_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined
                                                 -fno-sanitize=alignment,null)
+endif()
+if(UGRASP_FUZZ)
+  # Coverage for libFuzzer in every library, ASan + UBSan to turn memory errors into findings.
+  target_compile_options(ugrasp_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                   -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 if(UGRASP_SANITIZE_THREAD)
   if(UGRASP_SANITIZE)

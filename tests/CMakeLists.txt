@@ -13,7 +13,7 @@ if(UGRASP_BUILD_TESTS)
     get_filename_component(stage ${dir} NAME)
     # downstream*: consumer projects built against the installed package (.ci/run), not tests here.
     if(NOT IS_DIRECTORY ${dir} OR stage STREQUAL "benchmarks" OR stage MATCHES "^downstream"
-       OR stage STREQUAL "common")
+       OR stage STREQUAL "common" OR stage STREQUAL "fuzz")
       continue()
     endif()
     file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
@@ -42,6 +42,27 @@ if(UGRASP_BUILD_TESTS)
       add_dependencies(ugrasp_test_${stage} ugrasp_cli)
     endif()
     gtest_discover_tests(ugrasp_test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${stage})
+  endforeach()
+endif()
+
+# The parsers' fuzz targets (tests/fuzz/fuzz_*.cpp, docs/hardening.md "Fuzzing"). With
+# UGRASP_FUZZ (clang) each is a libFuzzer program; otherwise each is linked with a replay driver
+# and its seed corpus, tests/fuzz/corpus/<target>/, runs as a test (under the sanitizers too).
+if(UGRASP_BUILD_TESTS OR UGRASP_FUZZ)
+  file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  foreach(src IN LISTS fuzz_srcs)
+    get_filename_component(name ${src} NAME_WE)
+    if(UGRASP_FUZZ)
+      add_executable(ugrasp_${name} ${src})
+      target_link_options(ugrasp_${name} PRIVATE -fsanitize=fuzzer)
+    else()
+      add_executable(ugrasp_${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+      add_test(NAME Fuzz.${name}_corpus
+               COMMAND ugrasp_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+      set_tests_properties(Fuzz.${name}_corpus PROPERTIES LABELS fuzz)
+    endif()
+    target_link_libraries(ugrasp_${name} PRIVATE ugrasp::ugrasp ugrasp_warnings)
+    target_compile_definitions(ugrasp_${name} PRIVATE UGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   endforeach()
 endif()
 
