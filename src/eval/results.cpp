@@ -296,8 +296,8 @@ std::string aggregate_json(const EvalRun& run) {
   j["per_object"] = per_object;
   ordered_json bins = ordered_json::array();
   for (const auto& [lo, hi] : point_bins(run.parameters.options.stereo)) {
-    const Tally t =
-        tally(rows, [&](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
+    const Tally t = tally(
+        rows, [lo = lo, hi = hi](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
     ordered_json b = {{"points", {lo, hi}}, {"scenes", t.scenes}};
     for (int m = 0; m < kMethodCount; ++m) b[kMethodNames[m]] = rate_json(t.successes[m], t.scenes);
     bins.push_back(std::move(b));
@@ -406,8 +406,8 @@ std::string results_markdown(const EvalRun& run, const std::string& command) {
   o << "\nSuccess versus point count:\n\n| points | scenes | robust | best particle | ICP | R only "
        "vs B | B only | R only vs ICP | ICP only |\n|---|--:|---|---|---|--:|--:|--:|--:|\n";
   for (const auto& [lo, hi] : point_bins(run.parameters.options.stereo)) {
-    const Tally t =
-        tally(rows, [&](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
+    const Tally t = tally(
+        rows, [lo = lo, hi = hi](const SceneRow& r) { return r.points >= lo && r.points <= hi; });
     o << "| " << lo;
     if (hi >= 1000000)
       o << "+";
