@@ -153,6 +153,18 @@ void validate_stereo_calibration(const StereoCalibration& c, const std::string& 
     throw InputError(where, key_error("image_height", "must be in [1, 100000] pixels"));
 }
 
+namespace {
+// A storage that opened can still be malformed further on: OpenCV throws cv::Exception from
+// FileStorage::operator[] (found by fuzzing, tests/fuzz/corpus/fuzz_calibration/crash-*).
+StereoCalibration read_checked(const cv::FileStorage& fs, const std::string& where) {
+  try {
+    return read_from(fs, where);
+  } catch (const cv::Exception& e) {
+    throw InputError(where, "malformed OpenCV FileStorage: " + e.err);
+  }
+}
+}  // namespace
+
 StereoCalibration read_stereo_calibration(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -166,7 +178,7 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
   } catch (const cv::Exception& e) {
     throw InputError(path, "not an OpenCV FileStorage YAML/XML file: " + e.err);
   }
-  return read_from(fs, path);
+  return read_checked(fs, path);
 }
 
 StereoCalibration parse_stereo_calibration(const std::string& text, const std::string& where) {
@@ -177,7 +189,7 @@ StereoCalibration parse_stereo_calibration(const std::string& text, const std::s
   } catch (const cv::Exception& e) {
     throw InputError(where, "not an OpenCV FileStorage YAML/XML text: " + e.err);
   }
-  return read_from(fs, where);
+  return read_checked(fs, where);
 }
 
 std::string format_stereo_calibration(const StereoCalibration& c, CalibrationFormat format) {
