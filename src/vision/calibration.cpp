@@ -12,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "cv_bridge.hpp"
 #include "ugrasp/core/error.hpp"
@@ -159,8 +160,12 @@ namespace {
 StereoCalibration read_checked(const cv::FileStorage& fs, const std::string& where) {
   try {
     return read_from(fs, where);
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw InputError(where, "malformed OpenCV FileStorage: " + e.err);
+  } catch (const std::exception& e) {  // e.g. std::length_error from inside OpenCV's parser
+    throw InputError(where, std::string("malformed OpenCV FileStorage: ") + e.what());
   }
 }
 }  // namespace
@@ -177,6 +182,8 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
       throw InputError(path, "cannot open the calibration file");
   } catch (const cv::Exception& e) {
     throw InputError(path, "not an OpenCV FileStorage YAML/XML file: " + e.err);
+  } catch (const std::length_error& e) {  // found by fuzzing: OpenCV's parser sized a string
+    throw InputError(path, std::string("not an OpenCV FileStorage YAML/XML file: ") + e.what());
   }
   return read_checked(fs, path);
 }
@@ -188,6 +195,8 @@ StereoCalibration parse_stereo_calibration(const std::string& text, const std::s
       throw InputError(where, "cannot parse the calibration");
   } catch (const cv::Exception& e) {
     throw InputError(where, "not an OpenCV FileStorage YAML/XML text: " + e.err);
+  } catch (const std::length_error& e) {  // found by fuzzing: OpenCV's parser sized a string
+    throw InputError(where, std::string("not an OpenCV FileStorage YAML/XML text: ") + e.what());
   }
   return read_checked(fs, where);
 }
