@@ -207,18 +207,20 @@ PoseEstimate estimate_pose(const S& shape, const C& cloud, const Vec3& viewpoint
 // Explicit instantiation (as Sophus does): the stage's work for the four shapes of shape/, and for
 // them seen from their centre, is compiled once, in src/estimate/explicit_instantiations.cpp. A
 // translation unit that estimates a Box only instantiates the thin estimate_pose above; any other
-// Shape type is instantiated where it is used, as before.
-#define UGRASP_ESTIMATE_IN_FRAME(S)                                                           \
-  extern template void detail::estimate_in_frame<S>(const S&, std::vector<Vec3>, const Vec3&, \
+// Shape type is instantiated where it is used, as before. The list is written once: prefixed
+// `extern` here, with an empty prefix in explicit_instantiations.cpp.
+#define UGRASP_ESTIMATE_IN_FRAME(PREFIX, S)                                                   \
+  PREFIX template void detail::estimate_in_frame<S>(const S&, std::vector<Vec3>, const Vec3&, \
                                                     const EstimateOptions&,                   \
                                                     const ProgressFunction&, PoseEstimate&);  \
-  extern template void detail::estimate_in_frame<CentredShape<S>>(                            \
+  PREFIX template void detail::estimate_in_frame<CentredShape<S>>(                            \
       const CentredShape<S>&, std::vector<Vec3>, const Vec3&, const EstimateOptions&,         \
       const ProgressFunction&, PoseEstimate&);
-UGRASP_ESTIMATE_IN_FRAME(Box)
-UGRASP_ESTIMATE_IN_FRAME(Cylinder)
-UGRASP_ESTIMATE_IN_FRAME(Sphere)
-UGRASP_ESTIMATE_IN_FRAME(TriangleMesh)
-#undef UGRASP_ESTIMATE_IN_FRAME
+#define UGRASP_ESTIMATE_INSTANTIATIONS(PREFIX) \
+  UGRASP_ESTIMATE_IN_FRAME(PREFIX, Box)        \
+  UGRASP_ESTIMATE_IN_FRAME(PREFIX, Cylinder)   \
+  UGRASP_ESTIMATE_IN_FRAME(PREFIX, Sphere)     \
+  UGRASP_ESTIMATE_IN_FRAME(PREFIX, TriangleMesh)
+UGRASP_ESTIMATE_INSTANTIATIONS(extern)
 
 }  // namespace ugrasp::estimate
