@@ -21,7 +21,7 @@ using ordered_json = nlohmann::ordered_json;
 
 /// The simulation options a user may change on the command line, as typed.
 struct SimulationArgs {
-  std::string mu, timing_window;
+  std::string mu, timing_window, closing;
   bool soft_finger = false, stop_whole_finger = false;
 
   void add_to(CLI::App& app) {
@@ -29,8 +29,10 @@ struct SimulationArgs {
     app.add_option("--timing-window", timing_window,
                    "Contacts within this of the first must hold the object, [0, 1] (0.05)");
     app.add_flag("--soft-finger", soft_finger, "Soft-finger contacts (torsional friction)");
-    app.add_flag("--stop-whole-finger", stop_whole_finger,
-                 "A contact stops all of its finger's motors (default: only those moving it)");
+    app.add_option("--closing", closing,
+                   "What a touching phalanx stops: per-joint (the joints moving it; default), "
+                   "per-motor (the motors moving it), whole-finger");
+    app.add_flag("--stop-whole-finger", stop_whole_finger, "Same as --closing whole-finger");
   }
 
   /// The library defaults with what was given; out-of-range values are InputError.
@@ -47,7 +49,18 @@ struct SimulationArgs {
         throw InputError("--timing-window", "must be in [0, 1] (got " + timing_window + ")");
     }
     o.friction.soft_finger = soft_finger;
-    o.stop_whole_finger = stop_whole_finger;
+    if (!closing.empty()) {
+      const auto c = grasp::parse_closing_model(closing);
+      if (!c)
+        throw InputError("--closing",
+                         "must be per-joint, per-motor or whole-finger (got '" + closing + "')");
+      o.closing = *c;
+    }
+    if (stop_whole_finger) {
+      if (!closing.empty() && o.closing != grasp::ClosingModel::kWholeFinger)
+        throw InputError("--stop-whole-finger", "contradicts --closing " + closing);
+      o.closing = grasp::ClosingModel::kWholeFinger;
+    }
     return o;
   }
 };

@@ -30,6 +30,25 @@ const char* to_string(GraspTest test) {
   return "none";
 }
 
+const char* to_string(ClosingModel closing) {
+  switch (closing) {
+    case ClosingModel::kPerJoint:
+      return "per-joint";
+    case ClosingModel::kPerMotor:
+      return "per-motor";
+    case ClosingModel::kWholeFinger:
+      return "whole-finger";
+  }
+  return "per-joint";
+}
+
+std::optional<ClosingModel> parse_closing_model(const std::string& text) {
+  for (ClosingModel c :
+       {ClosingModel::kPerJoint, ClosingModel::kPerMotor, ClosingModel::kWholeFinger})
+    if (text == to_string(c)) return c;
+  return std::nullopt;
+}
+
 const char* to_string(FingerStop stop) {
   switch (stop) {
     case FingerStop::kNone:
@@ -59,12 +78,18 @@ struct CapsuleModel {
   FclShape geometry;
 };
 
+// The closing moves each finger by "drives", each of which stops on its own: the finger's motors
+// (ClosingModel::kPerMotor, kWholeFinger) or its joints (kPerJoint, every DH link a finger's
+// motors turn). Link angle j at t is its open value plus Σ_i link_rates[j][i]·min(t, stop_i).
 struct FingerModel {
   std::vector<CapsuleModel> capsules;
   double speed = 0.0;       // V_f: bound on |dp/ds| over every point of the finger (m per unit s)
   std::vector<int> motors;  // the motors that move this finger (delta != 0)
-  std::vector<std::vector<int>> body_motors;  // per capsule: the motors that move it
-  // Per link j: dθ_j/ds contributed by each motor of `motors`, and the lever arm R_j.
+  std::vector<std::vector<int>> drive_motors;  // per drive: the motors it moves with
+  std::vector<int> drive_link;                 // per drive: its DH link (kPerJoint), else -1
+  std::vector<std::vector<int>> body_drives;   // per capsule: the drives that move it
+  robot::JointVector open_links;               // DH link angles of the open posture
+  // Per link j: dθ_j/ds contributed by each drive, and the lever arm R_j.
   std::vector<std::vector<double>> link_rates;
   std::vector<double> levers;
   // Every point of the finger over its whole free closing lies in this sphere (palm frame).
@@ -91,10 +116,10 @@ struct Nearest {
   FingerStop what = FingerStop::kNone;
 };
 
-// The closing state of one finger: when each of its motors stopped (1 = never), and for each
+// The closing state of one finger: when each of its drives stopped (1 = never), and for each
 // capsule the parameter at which it came to rest and what it rests on.
 struct FingerState {
-  std::vector<double> motor_stop;
+  std::vector<double> drive_stop;
   std::vector<double> body_stop;
   std::vector<FingerStop> body_on;
 };
@@ -217,26 +242,53 @@ struct GraspSimulator::Impl {
       const int fi = static_cast<int>(fingers.size());
       for (int m : spec.finger_motors[fi])
         if (delta[m] != 0.0) fm.motors.push_back(m);
+      // dθ_j/ds from motor m: its coupling times its rate.
+      const auto motor_rate = [&](int j, int m) {
+        return m < int(links[j].coupling.size()) ? links[j].coupling[m] * delta[m] : 0.0;
+      };
+      fm.open_links = f.chain.link_angles(open);
+      if (options.closing == ClosingModel::kPerJoint) {
+        for (int j = 0; j < n; ++j) {
+          std::vector<int> moved_with;
+          for (int m : fm.motors)
+            if (motor_rate(j, m) != 0.0) moved_with.push_back(m);
+          if (moved_with.empty()) continue;
+          fm.drive_motors.push_back(std::move(moved_with));
+          fm.drive_link.push_back(j);
+        }
+      } else {
+        for (int m : fm.motors) {
+          fm.drive_motors.push_back({m});
+          fm.drive_link.push_back(-1);
+        }
+      }
       for (int j = 0; j < n; ++j) {
         std::vector<double> rates;
-        for (int m : fm.motors)
-          rates.push_back(m < int(links[j].coupling.size()) ? links[j].coupling[m] * delta[m]
-                                                            : 0.0);
+        for (std::size_t i = 0; i < fm.drive_motors.size(); ++i) {
+          double r = 0.0;
+          if (options.closing == ClosingModel::kPerJoint) {
+            if (fm.drive_link[i] == j)
+              for (int m : fm.drive_motors[i]) r += motor_rate(j, m);
+          } else {
+            r = motor_rate(j, fm.drive_motors[i].front());
+          }
+          rates.push_back(r);
+        }
         double lever = f.chain.tool().translation().norm() + max_radius;
         for (int k = j; k < n; ++k) lever += std::hypot(links[k].a, links[k].d);
         fm.link_rates.push_back(std::move(rates));
         fm.levers.push_back(lever);
       }
-      // A capsule on frame i moves with links 0..i-1: with every motor coupled to one of them.
+      // A capsule on frame i moves with links 0..i-1: with every drive that turns one of them.
       for (const auto& c : fm.capsules) {
         std::vector<int> moved_by;
-        for (std::size_t mi = 0; mi < fm.motors.size(); ++mi) {
+        for (std::size_t di = 0; di < fm.drive_motors.size(); ++di) {
           bool moves = false;
           for (int j = 0; j < std::min(c.frame, n); ++j)
-            moves = moves || fm.link_rates[j][mi] != 0.0;
-          if (moves) moved_by.push_back(int(mi));
+            moves = moves || fm.link_rates[j][di] != 0.0;
+          if (moves) moved_by.push_back(int(di));
         }
-        fm.body_motors.push_back(std::move(moved_by));
+        fm.body_drives.push_back(std::move(moved_by));
       }
       fm.speed = speed_bound(fm, {}, 0.0);
       fingers.push_back(std::move(fm));
@@ -245,21 +297,21 @@ struct GraspSimulator::Impl {
 
   robot::JointVector motors_at(double s) const { return open + s * delta; }
 
-  // V_f for the motors still running at t (motor fm.motors[i] runs while stop[i] > t; an
-  // empty `stop`: all of them).
+  // V_f for the drives still running at t (drive i runs while stop[i] > t; an empty `stop`: all
+  // of them).
   static double speed_bound(const FingerModel& fm, const std::vector<double>& stop, double t) {
     double v = 0.0;
     for (std::size_t j = 0; j < fm.levers.size(); ++j) {
       double rate = 0.0;
-      for (std::size_t i = 0; i < fm.motors.size(); ++i)
+      for (std::size_t i = 0; i < fm.drive_motors.size(); ++i)
         if (stop.empty() || stop[i] > t) rate += fm.link_rates[j][i];
       v += std::abs(rate) * fm.levers[j];
     }
     return v;
   }
 
-  // Capsules of finger f (palm frame) at parameter t when each of its motors stops at stop[i]
-  // (fm.motors[i]): the grid's while none has stopped before t, else by FK into `scratch`.
+  // Capsules of finger f (palm frame) at parameter t when each of its drives stops at stop[i]:
+  // the grid's while none has stopped before t, else by FK into `scratch`.
   const std::vector<Segment>& finger_at(int f, double t, const std::vector<double>& stop,
                                         std::vector<Segment>& scratch,
                                         robot::FrameList& frames) const {
@@ -267,10 +319,11 @@ struct GraspSimulator::Impl {
     bool all_running = true;
     for (double st : stop) all_running = all_running && st >= t;
     if (all_running) return finger_segments(f, t, scratch, frames);
-    robot::JointVector q = motors_at(t);
-    for (std::size_t i = 0; i < fm.motors.size(); ++i)
-      if (stop[i] < t) q[fm.motors[i]] = open[fm.motors[i]] + stop[i] * delta[fm.motors[i]];
-    hand.finger_frames(f, q, frames);
+    robot::JointVector q_link = fm.open_links;
+    for (std::size_t j = 0; j < fm.link_rates.size(); ++j)
+      for (std::size_t i = 0; i < stop.size(); ++i)
+        q_link[j] += fm.link_rates[j][i] * std::min(t, stop[i]);
+    hand.fingers()[f].chain.frames_from_link_angles(q_link, frames);
     scratch.clear();
     for (const auto& c : fm.capsules) {
       const robot::Transform& tr = frames[c.frame];
@@ -538,10 +591,10 @@ struct GraspSimulator::Impl {
     return lo;
   }
 
-  // Whether capsule k still moves at t (one of its motors runs past t).
+  // Whether capsule k still moves at t (one of its drives runs past t).
   static bool body_moving(const FingerModel& fm, const FingerState& st, std::size_t k, double t) {
-    for (int mi : fm.body_motors[k])
-      if (st.motor_stop[mi] > t) return true;
+    for (int mi : fm.body_drives[k])
+      if (st.drive_stop[mi] > t) return true;
     return false;
   }
 
@@ -580,16 +633,17 @@ struct GraspSimulator::Impl {
     return n;
   }
 
-  // A capsule that touches at t stops every running motor that moves it: the motors that move
-  // only the capsules beyond it keep going (the distal tendon wraps the finger on after the
-  // proximal phalanx is blocked, as GraspIt!'s autoGrasp does per link).
+  // A capsule that touches at t stops every running drive that moves it: the drives that move
+  // only the capsules beyond it keep going (per joint: the tendon wraps the finger on after a
+  // phalanx is blocked, as GraspIt!'s autoGrasp does per link; per motor: only a distal motor
+  // of its own does), and with kWholeFinger every drive of the finger stops.
   void stop_bodies(int f, FingerState& st, double t, const std::vector<Nearest>& at) const {
     const FingerModel& fm = fingers[f];
     for (std::size_t k = 0; k < at.size(); ++k) {
       if (at[k].distance > 0.0 || !body_moving(fm, st, k, t)) continue;
-      for (int mi : fm.body_motors[k]) st.motor_stop[mi] = std::min(st.motor_stop[mi], t);
-      if (options.stop_whole_finger)
-        for (double& m : st.motor_stop) m = std::min(m, t);
+      for (int mi : fm.body_drives[k]) st.drive_stop[mi] = std::min(st.drive_stop[mi], t);
+      if (options.closing == ClosingModel::kWholeFinger)
+        for (double& m : st.drive_stop) m = std::min(m, t);
       st.body_stop[k] = t;
       st.body_on[k] = at[k].what;
     }
@@ -600,7 +654,7 @@ struct GraspSimulator::Impl {
 
   FingerState open_state(int f) const {
     const FingerModel& fm = fingers[f];
-    return {std::vector<double>(fm.motors.size(), 1.0),
+    return {std::vector<double>(fm.drive_motors.size(), 1.0),
             std::vector<double>(fm.capsules.size(), 1.0),
             std::vector<FingerStop>(fm.capsules.size(), FingerStop::kNone)};
   }
@@ -630,18 +684,18 @@ struct GraspSimulator::Impl {
     double s = 0.0;
     for (int guard = 0; guard < 100000; ++guard) {
       bool any = false;
-      for (double m : st.motor_stop) any = any || m > s;
+      for (double m : st.drive_stop) any = any || m > s;
       if (!any) break;
       const Nearest n =
-          moving_nearest(f, st, s, finger_at(f, s, st.motor_stop, scratch, frames), at, &per_body);
+          moving_nearest(f, st, s, finger_at(f, s, st.drive_stop, scratch, frames), at, &per_body);
       if (n.distance <= 0.0) {
         stop_bodies(f, st, s, per_body);
         continue;
       }
-      const double speed = speed_bound(fm, st.motor_stop, s);
+      const double speed = speed_bound(fm, st.drive_stop, s);
       if (speed <= 0.0) break;
       const double s1 = next_parameter(s, n.distance / speed);
-      const Nearest n1 = moving_nearest(f, st, s1, finger_at(f, s1, st.motor_stop, scratch, frames),
+      const Nearest n1 = moving_nearest(f, st, s1, finger_at(f, s1, st.drive_stop, scratch, frames),
                                         at, &per_body);
       if (n1.distance <= 0.0) {
         // Contact inside (s, s1]: bisect to the tolerance; the capsules touching at the upper
@@ -649,13 +703,13 @@ struct GraspSimulator::Impl {
         double hi = s1;
         const double lo = bisect(s, s1, [&](double mid) {
           const bool touching =
-              moving_nearest(f, st, mid, finger_at(f, mid, st.motor_stop, scratch, frames), at,
+              moving_nearest(f, st, mid, finger_at(f, mid, st.drive_stop, scratch, frames), at,
                              nullptr, true)
                   .distance <= 0.0;
           if (touching) hi = mid;
           return touching;
         });
-        moving_nearest(f, st, hi, finger_at(f, hi, st.motor_stop, scratch, frames), at, &per_body);
+        moving_nearest(f, st, hi, finger_at(f, hi, st.drive_stop, scratch, frames), at, &per_body);
         for (auto& nb : per_body)
           if (nb.distance <= 0.0) nb.distance = 0.0;
         stop_bodies(f, st, lo, per_body);
@@ -675,14 +729,14 @@ struct GraspSimulator::Impl {
                               robot::FrameList& frames) const {
     double end = 0.0;
     for (int x : {f, g})
-      for (double m : st[x].motor_stop) end = std::max(end, m);
+      for (double m : st[x].drive_stop) end = std::max(end, m);
     const auto gap = [&](double t) {
-      const auto& a = finger_at(f, t, st[f].motor_stop, sf, frames);
-      const auto& b = finger_at(g, t, st[g].motor_stop, sg, frames);
+      const auto& a = finger_at(f, t, st[f].drive_stop, sf, frames);
+      const auto& b = finger_at(g, t, st[g].drive_stop, sg, frames);
       return segments_distance(a, b);
     };
     const auto speed = [&](int x, double t) {
-      return speed_bound(fingers[x], st[x].motor_stop, t);
+      return speed_bound(fingers[x], st[x].drive_stop, t);
     };
     double t = 0.0, d = gap(0.0);
     if (d <= 0.0) return kInf;  // touching in the open hand: not a closing event
@@ -699,7 +753,7 @@ struct GraspSimulator::Impl {
   }
 
   static bool closes_freely(const FingerState& st) {
-    for (double m : st.motor_stop)
+    for (double m : st.drive_stop)
       if (m != 1.0) return false;
     return true;
   }
@@ -739,7 +793,7 @@ struct GraspSimulator::Impl {
             state[x].body_stop[k] = first;
             state[x].body_on[k] = FingerStop::kFinger;
           }
-        for (double& m : state[x].motor_stop) m = std::min(m, first);
+        for (double& m : state[x].drive_stop) m = std::min(m, first);
       }
       for (std::size_t p = 0; p < finger_pairs.size(); ++p) {
         const auto [f, g] = finger_pairs[p];
@@ -754,19 +808,20 @@ struct GraspSimulator::Impl {
     const int nf = hand.num_fingers();
     for (int f = 0; f < nf; ++f) {
       double last = 0.0, first_contact = kInf;
-      for (double m : state[f].motor_stop) last = std::max(last, m);
+      for (double m : state[f].drive_stop) last = std::max(last, m);
       for (std::size_t k = 0; k < state[f].body_on.size(); ++k)
         if (state[f].body_on[k] != FingerStop::kNone && state[f].body_stop[k] < first_contact) {
           first_contact = state[f].body_stop[k];
           out.finger_stop[f] = state[f].body_on[k];
         }
-      out.finger_s[f] = state[f].motor_stop.empty() ? 0.0 : last;
+      out.finger_s[f] = state[f].drive_stop.empty() ? 0.0 : last;
     }
     for (int m = 0; m < hand.num_motors(); ++m) {
       double sm = 0.0;
       for (int f = 0; f < nf; ++f)
-        for (std::size_t i = 0; i < fingers[f].motors.size(); ++i)
-          if (fingers[f].motors[i] == m) sm = std::max(sm, state[f].motor_stop[i]);
+        for (std::size_t i = 0; i < fingers[f].drive_motors.size(); ++i)
+          for (int dm : fingers[f].drive_motors[i])
+            if (dm == m) sm = std::max(sm, state[f].drive_stop[i]);
       out.motors[m] = open[m] + sm * delta[m];
     }
   }
@@ -879,7 +934,7 @@ struct GraspSimulator::Impl {
     // of it in the final configuration, at the parameter where it came to rest.
     out.contacts = palm_contacts;
     for (int f = 0; f < nf; ++f) {
-      const auto& final_seg = finger_at(f, 1.0, state[f].motor_stop, seg, frames);
+      const auto& final_seg = finger_at(f, 1.0, state[f].drive_stop, seg, frames);
       for (std::size_t k = 0; k < final_seg.size(); ++k) {
         const auto& caps = fingers[f].capsules[k];
         if (capsule_object(final_seg[k], caps.geometry, at) > options.contact_distance) continue;

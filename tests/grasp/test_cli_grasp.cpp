@@ -194,6 +194,9 @@ TEST(CliGrasp, BadParticlesFiles) {
   expect_rejected(grasp("-o " + out + " --representatives 0"), out, "--representatives");
   expect_rejected(grasp("-o " + out + " --mu 0"), out, "--mu");
   expect_rejected(grasp("-o " + out + " --timing-window 1.5"), out, "--timing-window");
+  expect_rejected(grasp("-o " + out + " --closing sideways"), out, "--closing");
+  expect_rejected(grasp("-o " + out + " --closing per-motor --stop-whole-finger"), out,
+                  "--stop-whole-finger");
 }
 
 TEST(CliGrasp, BadScenesAndRobots) {

@@ -51,15 +51,24 @@ void check_table(const std::vector<Row>& rows, const SimulationOptions& so) {
 
 TEST(OutcomeTable, SampledPosesAtOnePoseSlow) {
   // docs/grasp.md's table, measured with this test.
+  check_table({{"box", test::paper_box(), {0, 180, 0, 12, 168}, 360},
+               {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 32, 336}, 600},
+               {"ball", Sphere(0.02), {112, 112, 0, 527, 89}, 840}},
+              {});
+}
+
+TEST(OutcomeTable, SampledPosesAtOnePosePerMotorSlow) {
+  SimulationOptions so;
+  so.closing = ClosingModel::kPerMotor;
   check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 32, 336}, 600},
                {"ball", Sphere(0.02), {112, 112, 0, 526, 90}, 840}},
-              {});
+              so);
 }
 
 TEST(OutcomeTable, SampledPosesAtOnePoseStopWholeFingerSlow) {
   SimulationOptions so;
-  so.stop_whole_finger = true;
+  so.closing = ClosingModel::kWholeFinger;
   check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 48, 320}, 600},
                {"ball", Sphere(0.02), {112, 112, 0, 526, 90}, 840}},
@@ -98,14 +107,15 @@ int grid_successes(const GraspSimulator& sim, const AnyShape& box, const Vec3& a
 
 TEST(OutcomeTable, NoPlacementOfTheHandHoldsTheBoxAcrossItsNarrowSideSlow) {
   // docs/grasp.md: no standoff or offset the candidate generator could choose would grasp
-  // the 35 mm side; only two front placements across the 55 mm side hold it, at its edges.
+  // the 35 mm side; only one front placement across the 55 mm side holds it, at its edges (two
+  // with the per-motor closing).
   const AnyShape box = test::paper_box();
   const GraspSimulator sim(right_hand(), box);
   EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitZ(), Vec3::UnitY()), 0);  // top, across 35
   EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitZ(), Vec3::UnitX()), 0);  // top, across 55
   EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitX(), Vec3::UnitY()), 0);  // side, across 35
   EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitY(), Vec3::UnitZ()), 0);  // front, across 85
-  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitY(), Vec3::UnitX()), 2);  // front, across 55
+  EXPECT_EQ(grid_successes(sim, box, -Vec3::UnitY(), Vec3::UnitX()), 1);  // front, across 55
   // Thinner boxes, top grasp across the thin side: no better.
   for (const auto& [thin, expected] :
        std::vector<std::pair<double, int>>{{0.03, 0}, {0.025, 0}, {0.02, 1}, {0.015, 1}}) {
@@ -114,6 +124,39 @@ TEST(OutcomeTable, NoPlacementOfTheHandHoldsTheBoxAcrossItsNarrowSideSlow) {
         grid_successes(GraspSimulator(right_hand(), slab), slab, -Vec3::UnitZ(), Vec3::UnitY()),
         expected)
         << thin;
+  }
+}
+
+TEST(OutcomeTable, NoBoxWidthIsHeldFromTheTopSlow) {
+  // docs/grasp.md: the top grasp across widths 20-75 mm (55 mm deep, 85 or 60 mm tall), palm
+  // 0-80 mm above the top face, offsets -48..+48 mm along the closing axis (525 placements):
+  // successes and the poses that pass force closure but fail the timing test, measured.
+  struct Case {
+    double height, width;
+    int success, timing;
+  };
+  for (const Case& c : std::vector<Case>{{0.085, 0.02, 1, 2},
+                                         {0.085, 0.035, 0, 1},
+                                         {0.085, 0.055, 0, 0},
+                                         {0.085, 0.075, 0, 0},
+                                         {0.06, 0.02, 0, 10},
+                                         {0.06, 0.035, 0, 6},
+                                         {0.06, 0.055, 0, 1},
+                                         {0.06, 0.075, 0, 0}}) {
+    const AnyShape box = Box(Vec3(0.055, c.width, c.height));
+    const GraspSimulator sim(right_hand(), box);
+    int success = 0, timing = 0;
+    for (int i = 0; i <= 20; ++i)
+      for (int j = -12; j <= 12; ++j) {
+        const GraspOutcome o = sim.simulate(
+            test::hand_pose(box, -Vec3::UnitZ(), Vec3::UnitY(), 0.004 * i, 0.004 * j), Pose());
+        success += o.success;
+        timing += o.failed == GraspTest::kContactTiming;
+      }
+    std::printf("box 55 x %.0f x %.0f mm: %d successes, %d timing failures of 525\n", 1e3 * c.width,
+                1e3 * c.height, success, timing);
+    EXPECT_EQ(success, c.success) << c.width << " " << c.height;
+    EXPECT_EQ(timing, c.timing) << c.width << " " << c.height;
   }
 }
 

@@ -1,5 +1,6 @@
 // The simulated closing and the tests of paper §4.1.2 on the iCub right hand.
 #include <gtest/gtest.h>
+#include <map>
 
 #include <thread>
 
@@ -146,12 +147,38 @@ TEST(GraspSimulation, FingersMeetingTheObjectAtVeryDifferentTimesFail) {
   EXPECT_GE(timing, 10);
 }
 
+// The ring finger's three joints share one motor. Top grasp of the box, palm 4 mm above it: the
+// ring's proximal phalanx lands on the top face first. Per joint, the joints beyond it go on and
+// its distal phalanx wraps the far face later; per motor, the blocked phalanx stops the motor and
+// with it the whole finger at that instant.
+TEST(GraspSimulation, PerJointClosingWrapsThePhalangesBeyondABlockedOne) {
+  const AnyShape box = test::paper_box();
+  const Pose palm = test::hand_pose(box, -Vec3::UnitZ(), Vec3::UnitY(), 0.004, 0.008);
+  const auto ring_contacts = [&](ClosingModel closing) {
+    SimulationOptions o;
+    o.closing = closing;
+    std::map<std::string, double> s;
+    for (const auto& c : GraspSimulator(right_hand(), box, {}, o).simulate(palm, Pose()).contacts)
+      if (c.body.starts_with("ring_")) s[c.body] = c.s;
+    return s;
+  };
+  const auto joint = ring_contacts(ClosingModel::kPerJoint);
+  ASSERT_TRUE(joint.contains("ring_proximal"));
+  ASSERT_TRUE(joint.contains("ring_distal"));
+  EXPECT_GT(joint.at("ring_distal"), joint.at("ring_proximal") + 0.1);
+  const auto motor = ring_contacts(ClosingModel::kPerMotor);
+  ASSERT_TRUE(motor.contains("ring_proximal"));
+  EXPECT_DOUBLE_EQ(motor.at("ring_proximal"), joint.at("ring_proximal"));
+  EXPECT_FALSE(motor.contains("ring_distal"));
+  for (const auto& [body, s] : motor) EXPECT_EQ(s, motor.at("ring_proximal")) << body;
+}
+
 TEST(GraspSimulation, ContactsAreLocatedToTheTolerance) {
   // Whole fingers stop, so a finger's configuration at its stop is the plain interpolation at
   // that s, which the check below recomputes independently.
   const AnyShape box = test::paper_box();
   SimulationOptions whole;
-  whole.stop_whole_finger = true;
+  whole.closing = ClosingModel::kWholeFinger;
   const GraspSimulator sim(right_hand(), box, {}, whole);
   const Pose palm = top_grasp(box);
   const GraspOutcome o = sim.simulate(palm, kBoxPose);

@@ -2,9 +2,10 @@
 // X, and the three tests of paper §4.1.2.
 //
 // Closing: the motors move along the straight line from the hand's `open` to its `closed`
-// posture, q(s) = q_open + s (q_closed − q_open), s in [0, 1]. Each finger stops at its first
-// contact with the object, the environment (table, obstacles) or another finger, and keeps the
-// configuration q(s_f) of that instant while the shared motors go on moving the others. Contacts
+// posture, q(s) = q_open + s (q_closed − q_open), s in [0, 1]. A body that touches the object,
+// the environment (table, obstacles) or another finger stops the joints that move it
+// (SimulationOptions::closing: or their motors, or its whole finger) and keeps its place, while
+// the joints beyond it and the other fingers go on; each finger's stop is its last. Contacts
 // are located by conservative advancement: from a configuration at distance d, no point of the
 // finger can move more than V_f·Δs (V_f bounds every point's speed, from the joint rates and the
 // lever arms), so the step Δs = d / V_f is safe; steps are never shorter than s_tolerance, and a
@@ -34,6 +35,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +46,13 @@
 #include "ugrasp/shape/any_shape.hpp"
 
 namespace ugrasp::grasp {
+
+/// What a touching body stops during the closing (SimulationOptions::closing).
+enum class ClosingModel { kPerJoint, kPerMotor, kWholeFinger };
+/// "per-joint", "per-motor", "whole-finger".
+const char* to_string(ClosingModel closing);
+/// The inverse of to_string(ClosingModel); std::nullopt for any other text.
+std::optional<ClosingModel> parse_closing_model(const std::string& text);
 
 /// A known box of the scene (the table, an obstacle), world frame.
 struct EnvironmentBox {
@@ -64,12 +73,17 @@ struct SimulationOptions {
   double penetration_tolerance = 1e-3;
   /// Largest spread of the fingers' contact parameters (paper §4.1.2: 0.05). Range [0, 1].
   double timing_window = 0.05;
-  /// A contact stops every motor of its finger (the paper's "closes the fingers until contact",
-  /// read literally) instead of only the motors that move the touching body (the default: a
-  /// finger whose proximal phalanx is blocked goes on curling its distal phalanges with their
-  /// own motor, as a tendon-driven finger does and GraspIt!'s autoGrasp simulates; docs/grasp.md
-  /// measures both).
-  bool stop_whole_finger = false;
+  /// What a body that touches stops (docs/grasp.md measures the three):
+  ///  - kPerJoint (default): the joints proximal to it, which move it; the joints beyond it go on
+  ///    closing. A tendon-driven finger is underactuated: when the iCub's proximal or medial
+  ///    phalanx is blocked the tendon goes on curling the phalanges beyond it (one tendon moves the
+  ///    medial and distal joints, another the ring and little fingers' three), and GraspIt!'s
+  ///    autoGrasp stops links the same way;
+  ///  - kPerMotor: every motor that moves it, with every joint those motors drive (a rigid
+  ///    coupling: a blocked medial phalanx also stops the distal one it shares a tendon with);
+  ///  - kWholeFinger: every motor of its finger (the paper's "closes the fingers until contact",
+  ///    read literally).
+  ClosingModel closing = ClosingModel::kPerJoint;
   /// Skip work that provably cannot change the outcome (default true): the whole hand or one
   /// finger whose reach over the free closing (a bounding sphere from the tabulated sweep plus
   /// the Lipschitz margin) meets neither the object's bounding sphere nor an environment box
