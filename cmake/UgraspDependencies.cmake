@@ -63,7 +63,12 @@ if(UGRASP_SANITIZE)
   target_link_options(ugrasp_warnings INTERFACE -fsanitize=address,undefined
                                                 -fno-sanitize=alignment,null)
 endif()
-if(UGRASP_FUZZ)
+if(UGRASP_FUZZ AND UGRASP_SANITIZE)
+  # One clang build for the unit tests and the fuzzers (.ci/run's sanitizer stage): the sanitizer
+  # set above, plus libFuzzer's coverage in every library; the tests link the sanitizer runtimes,
+  # whose default coverage callbacks do nothing.
+  target_compile_options(ugrasp_warnings INTERFACE -fsanitize=fuzzer-no-link)
+elseif(UGRASP_FUZZ)
   # Coverage for libFuzzer in every library, ASan + UBSan to turn memory errors into findings.
   target_compile_options(ugrasp_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
                                                    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)

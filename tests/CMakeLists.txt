@@ -46,24 +46,34 @@ if(UGRASP_BUILD_TESTS)
 endif()
 
 # The parsers' fuzz targets (tests/fuzz/fuzz_*.cpp, docs/hardening.md "Fuzzing"). With
-# UGRASP_FUZZ (clang) each is a libFuzzer program; otherwise each is linked with a replay driver
-# and its seed corpus, tests/fuzz/corpus/<target>/, runs as a test (under the sanitizers too).
+# UGRASP_FUZZ (clang) each is a libFuzzer program; otherwise each is linked with a replay driver.
+# Either way its seed corpus, tests/fuzz/corpus/<target>/, runs as a test (under the sanitizers
+# too); a libFuzzer program replays it with -runs=0 (each input once, no mutation).
 if(UGRASP_BUILD_TESTS OR UGRASP_FUZZ)
   file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
   foreach(src IN LISTS fuzz_srcs)
     get_filename_component(name ${src} NAME_WE)
+    set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
     if(UGRASP_FUZZ)
       add_executable(ugrasp_${name} ${src})
       target_link_options(ugrasp_${name} PRIVATE -fsanitize=fuzzer)
+      set(replay_args -runs=0 ${corpus})
     else()
       add_executable(ugrasp_${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
-      add_test(NAME Fuzz.${name}_corpus
-               COMMAND ugrasp_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+      set(replay_args ${corpus})
+    endif()
+    if(UGRASP_BUILD_TESTS)
+      add_test(NAME Fuzz.${name}_corpus COMMAND ugrasp_${name} ${replay_args})
       set_tests_properties(Fuzz.${name}_corpus PROPERTIES LABELS fuzz)
     endif()
     target_link_libraries(ugrasp_${name} PRIVATE ugrasp::ugrasp ugrasp_warnings)
     target_compile_definitions(ugrasp_${name} PRIVATE UGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   endforeach()
+  # The grasps.json reader is the command line's (apps/ugrasp/grasps_file.cpp), compiled in here.
+  if(TARGET ugrasp_fuzz_grasps)
+    target_sources(ugrasp_fuzz_grasps PRIVATE ${PROJECT_SOURCE_DIR}/apps/ugrasp/grasps_file.cpp)
+    target_include_directories(ugrasp_fuzz_grasps PRIVATE ${PROJECT_SOURCE_DIR}/apps/ugrasp)
+  endif()
 endif()
 
 if(UGRASP_BUILD_BENCHMARKS)

@@ -52,7 +52,9 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // Every lane goes through the same float operations in each, and no multiply-add is fused, so
 // all three produce the same bits, candidates and answers.
 struct ScalarLanes {
-  static constexpr bool kRankChildren = false;  // see query() in mesh_bvh_query.inc
+  // See query() in mesh_bvh_query.inc. Unused where another lane type is chosen (x86 without
+  // UGRASP_BVH_SCALAR), which clang warns about.
+  [[maybe_unused]] static constexpr bool kRankChildren = false;
   struct V {
     float x[kLanes];
   };

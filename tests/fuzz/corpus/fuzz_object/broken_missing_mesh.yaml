@@ -1,0 +1,3 @@
+format: ugrasp.object/1
+name: bad
+shape: {type: mesh, file: missing.obj, scale: -2}
