@@ -38,7 +38,7 @@ constexpr double kGridMargin = 0.15;  // of the largest side: how far out the fi
 // a few triangles need few distinct lists, and a 12-triangle box then builds in ~5 ms, not 0.1
 // s). 1.5 and 3 radii cover the benchmark's spread queries (a ball of 2 radii) and ~85 % of the
 // pose estimator's queries; a third level at 6 radii did not pay (its lists, cells ~1/3 of the
-// object wide, rarely settle a query and only seed the tree: docs/shapes.md).
+// object wide, rarely settle a query and only seed the tree: docs/history/shapes.md).
 constexpr double kGridOuterReach[] = {1.5, 3.0};
 constexpr double kGridOuterCellsPerTriangle = 256;  // up to kGridMaxCells
 constexpr int kSweep = 256;       // full SAH sweep up to this many triangles, bins above

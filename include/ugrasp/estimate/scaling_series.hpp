@@ -103,7 +103,7 @@ struct ScalingSeriesParams {
   /// Redraws of a cover draw that fell inside an earlier ball. Default 0: plain rejection gives
   /// exactly M draws per unit δ-ball volume over the union (each point is sampled only by the
   /// first ball that contains it), so the final weights are unbiased importance weights;
-  /// redraws over-sample partly covered balls (docs/estimate.md measures it). Range >= 0.
+  /// redraws over-sample partly covered balls (docs/history/estimate.md "Redraws"). Range >= 0.
   int max_redraws = 0;
   /// Cap on the particles of one cover (iterations 1..N). Above it the draws are thinned
   /// uniformly (each made with probability cap / expected, the density staying even) and
