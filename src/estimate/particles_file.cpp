@@ -215,7 +215,7 @@ std::string particles_json(const PoseEstimate& est, const ParticlesFileContext& 
   j["clusters"] = std::move(clusters);
   j["symmetric_clusters"] = an.symmetric;
   // The clusters a person reads: the heaviest holding 99 % of the weight (at most 10), the rest
-  // summed (ModeSummary, docs/estimate.md "Modes").
+  // summed (ModeSummary, docs/estimate.md "Particle-set analysis", "Mode summary").
   json modes = json::array();
   for (const SummaryMode& m : an.summary.modes) {
     json e = {{"cluster", m.cluster},

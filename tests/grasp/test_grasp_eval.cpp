@@ -308,7 +308,8 @@ std::string rate(int k, int n) {
   return buf;
 }
 
-// The summary table (Markdown, pasted into docs/grasp_eval.md).
+// The summary table (Markdown; docs/grasp_eval.md "Output columns" describes its columns; the
+// tables last pasted from it are in docs/history/grasp_eval.md).
 void print_table(const char* label, const std::vector<Evaluated>& set) {
   std::printf("\n%s\n\n", label);
   std::printf(

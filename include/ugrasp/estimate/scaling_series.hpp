@@ -117,8 +117,8 @@ struct ScalingSeriesParams {
   /// rule) a capped cover gives ~1.7 draws per ball: every parent has about one child, and
   /// resampling is nearly pure drift — which regions survive is random, not chosen by the
   /// weights. 2 is the least that leaves room for selection. Range >= 1; default 2. Measured
-  /// (docs/estimate.md, 100 horse trials): support 52 % at 1, 91 % at 2, 78 % at 4; the
-  /// primitives unchanged. No effect on runs that never reach the cap.
+  /// on 100 horse poses and 20 per primitive: docs/estimate.md "Survivors under the cap" (its
+  /// sweep table, horse support by k). No effect on runs that never reach the cap.
   double capped_draws_per_survivor = 2.0;
   /// The same cap for the final cover (the returned set), which sets how finely the posterior
   /// is represented. Range >= 1; default 20000.
