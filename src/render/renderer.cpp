@@ -274,7 +274,8 @@ io::TextureHints default_texture() {
 }
 
 std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera, int inset,
-                             const std::string& where) {
+                             const std::string& where,
+                             const std::optional<std::array<int, 4>>& object, int object_margin) {
   // The pixels whose ray meets the table top's rectangle (the plane z = +h_z of the table
   // frame; occlusion by the object does not matter for the rectangle).
   const Vec3 h = 0.5 * table.size;
@@ -293,6 +294,19 @@ std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera
   // it teaches GrabCut the table's colour as background). Row by row, `height[x]` counts the
   // table pixels ending at this row in column x, and the largest rectangle under that histogram
   // is found with a stack of increasing heights.
+  // With an object box, only rectangles holding the box grown by margin + inset count (the
+  // largest such rectangle is a maximal one, which the scan below visits).
+  int need_x0 = k.width, need_y0 = k.height, need_x1 = -1, need_y1 = -1;  // inclusive
+  if (object) {
+    const int grow = object_margin + inset;
+    const std::array<int, 4>& b = *object;
+    need_x0 = std::max(0, b[0] - grow), need_y0 = std::max(0, b[1] - grow);
+    need_x1 = std::min(k.width - 1, b[0] + b[2] - 1 + grow);
+    need_y1 = std::min(k.height - 1, b[1] + b[3] - 1 + grow);
+  }
+  const auto holds_object = [&](int x0, int y0, int x1, int y1) {
+    return x0 <= need_x0 && y0 <= need_y0 && x1 >= need_x1 && y1 >= need_y1;
+  };
   std::vector<int> height(std::size_t(k.width), 0);
   std::vector<int> stack;
   long best_area = 0;
@@ -308,12 +322,19 @@ std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera
         stack.pop_back();
         const int left = stack.empty() ? 0 : stack.back() + 1;
         const long area = long(top) * (x - left);
-        if (area > best_area)
+        if (area > best_area && holds_object(left, y - top + 1, x - 1, y))
           best_area = area, bx = left, by = y - top + 1, bw = x - left, bh = top;
       }
       stack.push_back(x);
     }
   }
+  if (best_area == 0 && object)
+    throw InputError(where,
+                     "no rectangle of table pixels in the left image holds the object's "
+                     "silhouette with a " +
+                         std::to_string(object_margin) + "-pixel margin and the " +
+                         std::to_string(inset) +
+                         "-pixel inset (is the object at the table's edge?)");
   if (best_area == 0) throw InputError(where, "the table top is not in the left image");
   if (bw <= 2 * inset || bh <= 2 * inset)
     throw InputError(where, "the table top covers too little of the left image for a " +

@@ -18,6 +18,8 @@ namespace {
 constexpr int kOrbDefaultFeatures = 5000;
 // Pixels kept around the mask's and ROI's bounding box for detection (header comment).
 constexpr int kDetectionMargin = 32;
+// Feature pairs sampled for the a-contrario threshold: its 5 % quantile to about +-0.15 %.
+constexpr std::size_t kChancePairs = 20000;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -131,6 +133,10 @@ void check_options(const StereoMatchOptions& o) {
   if (!(o.ratio == 0 || (o.ratio > 0 && o.ratio <= 1)))
     throw InputError("ratio", "must be 0 (off) or in (0, 1]");
   if (o.max_features < 0) throw InputError("max_features", "must be >= 0");
+  if (!(o.chance_quantile >= 0 && o.chance_quantile < 1))
+    throw InputError("chance_quantile", "must be in [0, 1) (0: off)");
+  if (!(o.max_scale_ratio == 0 || (o.max_scale_ratio >= 1 && std::isfinite(o.max_scale_ratio))))
+    throw InputError("max_scale_ratio", "must be 0 (off) or a finite ratio >= 1");
 }
 
 }  // namespace
@@ -176,6 +182,22 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
   const Mat3 F = fundamental_matrix(c);
   const int norm = o.features == FeatureType::kSift ? cv::NORM_L2 : cv::NORM_HAMMING;
 
+  // The a-contrario threshold: the chance_quantile quantile of the descriptor distances of
+  // (nearly all unrelated) left x right pairs, on an even sample of at most kChancePairs.
+  if (o.chance_quantile > 0) {
+    const std::size_t pairs = nl * nr;
+    const std::size_t step = std::max<std::size_t>(1, pairs / kChancePairs);
+    std::vector<double> chance;
+    chance.reserve(pairs / step + 1);
+    for (std::size_t k = 0; k < pairs; k += step)
+      chance.push_back(cv::norm(fl.descriptors.row(static_cast<int>(k / nr)),
+                                fr.descriptors.row(static_cast<int>(k % nr)), norm));
+    const auto at = chance.begin() + static_cast<std::ptrdiff_t>(
+                                         o.chance_quantile * static_cast<double>(chance.size()));
+    std::nth_element(chance.begin(), at, chance.end());
+    res.chance_distance = *at;
+  }
+
   // Candidate relation: (i, j) with j within the tolerance of i's epipolar line.
   struct Best {
     std::size_t j = 0;
@@ -192,6 +214,10 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
     for (std::size_t j = 0; j < nr; ++j) {
       const double epi = std::abs(line.dot(ur[j].homogeneous())) / ln;
       if (!(epi <= o.epipolar_tolerance)) continue;
+      if (o.max_scale_ratio > 0) {  // one surface patch: nearly one image scale in both eyes
+        const double sl = fl.keypoints[i].size, sr = fr.keypoints[j].size;
+        if (!(std::max(sl, sr) <= o.max_scale_ratio * std::min(sl, sr))) continue;
+      }
       has_candidate[i] = true;
       const double d = cv::norm(di, fr.descriptors.row(static_cast<int>(j)), norm);
       Best& b = best_for_left[i];
@@ -218,6 +244,10 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
     const Best& b = best_for_left[i];
     if (o.ratio > 0 && std::isfinite(b.second) && !(b.d < o.ratio * b.second)) {
       ++res.rejected_ratio;
+      continue;
+    }
+    if (o.chance_quantile > 0 && !(b.d < res.chance_distance)) {
+      ++res.rejected_chance;
       continue;
     }
     if (o.left_right_check && best_for_right[b.j].j != i) {

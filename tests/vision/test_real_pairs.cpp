@@ -235,6 +235,8 @@ TEST_F(RealPairs, SiftMatchesOnTheEpipolarLinesLieOnTheBoard) {
 
   StereoMatchOptions paper;  // the paper's rule alone: nearest descriptor on the epipolar band
   paper.left_right_check = false;
+  paper.max_scale_ratio = 0;
+  paper.chance_quantile = 0;
   const StereoMatchResult m = match_stereo(image("left", kPair), image("right", kPair), c, paper);
   const Stats s = stats(m);
   std::printf(
@@ -265,6 +267,25 @@ TEST_F(RealPairs, SiftMatchesOnTheEpipolarLinesLieOnTheBoard) {
   EXPECT_LT(ms.matches.size(), m.matches.size() / 2);
   EXPECT_GT(frac(ss.on_board_near, ss.on_board), 0.8);
   EXPECT_GT(frac(ss.on_board_near, ss.on_board), frac(s.on_board_near, s.on_board));
+
+  // The defaults (the scale test and the left-right check), and with the optional a-contrario
+  // test, on real images.
+  const StereoMatchResult md = match_stereo(image("left", kPair), image("right", kPair), c);
+  StereoMatchOptions chance;
+  chance.chance_quantile = 0.05;
+  const StereoMatchResult mc = match_stereo(image("left", kPair), image("right", kPair), c, chance);
+  const Stats sd = stats(md), sc = stats(mc);
+  std::printf(
+      "[ measured ] defaults: %zu matches (%zu by the check removed), %zu points, %.1f %% of the "
+      "%zu on the board near the plane; with the a-contrario test (%zu removed): %zu points, "
+      "%.1f %% of the %zu on the board\n",
+      md.matches.size(), md.rejected_left_right, sd.points,
+      100 * frac(sd.on_board_near, sd.on_board), sd.on_board, mc.rejected_chance, sc.points,
+      100 * frac(sc.on_board_near, sc.on_board), sc.on_board);
+  EXPECT_GT(sd.on_board, 30u);
+  EXPECT_GT(frac(sd.on_board_near, sd.on_board), 0.8);
+  EXPECT_GT(mc.rejected_chance, 0u);
+  EXPECT_GT(frac(sc.on_board_near, sc.on_board), 0.8);
 
   // Mutation: a calibration rotated by 1 degree about the baseline moves every epipolar line by
   // ~9 px, so the band holds wrong candidates and few points land on the board.

@@ -82,16 +82,14 @@ Silhouette left_labels(const io::Scene& scene, const AnyShape& shape) {
 
 // The targets on every shipped rendered scene: >= 8 points, median distance to the true surface
 // <= 5 mm, 95th percentile <= 2 cm, mask >= 80 % of the object's silhouette and <= 5 % of the
-// table. Measured (docs/vision.md): the masks meet theirs on 11 of 12 scenes (box_placement_8's
-// object touches the rectangle's contour band and is dropped); 10 of 12 give >= 8 points (the
-// other two show only plain faces), each with a median <= 3.3 mm; the 95th percentile is <= 2 cm
-// on 9 of them (ball_front keeps a point on the table at the ball's rim). Without the neighbour
-// support test the 95th percentile is met on 4. The test holds those counts, so a regression on
-// any scene fails it.
+// table. Measured (docs/vision.md): all 12 scenes meet all four. Without the neighbour support
+// test the 95th percentile is met on fewer; without the scale test ball_front keeps a point on
+// its rim 47 mm off. The test holds those counts, so a regression on any scene fails it.
 TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
   const std::vector<std::string> scenes = rendered_scenes();
   ASSERT_GE(scenes.size(), 12u);
   int enough_points = 0, median_ok = 0, p95_ok = 0, masks_ok = 0, p95_ok_unsupported = 0;
+  int scenes_checked_without_scale_test = 0, scenes_checked_with_chance_test = 0;
   for (const std::string& path : scenes) {
     SCOPED_TRACE(path);
     const io::Scene scene = io::load_scene_file(path);
@@ -137,6 +135,38 @@ TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
     EXPECT_EQ(u.counts.points, r.counts.points + r.counts.rejected_support);
     p95_ok_unsupported +=
         quantile(surface_distances(shape, *scene.truth, u.cloud.points), 0.95) <= 0.02;
+    // Mutations. Without the scale test ball_front keeps a feature on its rim matched to one of
+    // another scale (47 mm off the sphere). The optional a-contrario test removes what is left
+    // beyond 1 cm on box_placement_3.
+    const std::string name = fs::path(path).parent_path().filename().string();
+    if (name == "ball_front") {
+      StereoCloudOptions no_scale_test;
+      no_scale_test.matching.max_scale_ratio = 0;
+      const StereoCloudResult w = stereo_cloud(scene, no_scale_test);
+      EXPECT_GT(quantile(surface_distances(shape, *scene.truth, w.cloud.points), 1.0), 0.02);
+      ++scenes_checked_without_scale_test;
+    }
+    if (name == "box_placement_3") {
+      StereoCloudOptions chance_test;
+      chance_test.matching.chance_quantile = 0.05;
+      const StereoCloudResult w = stereo_cloud(scene, chance_test);
+      EXPECT_GT(quantile(d, 1.0), 0.01);
+      EXPECT_LT(quantile(surface_distances(shape, *scene.truth, w.cloud.points), 1.0), 0.01);
+      ++scenes_checked_with_chance_test;
+    }
+    // box_front (paper Sec. 5.3.1): most points lie on the printed face towards the robot (the
+    // box's +-y face, the one nearer the camera), though every face is printed.
+    if (name == "box_front") {
+      std::size_t on_front = 0;
+      const Vec3 eye = scene.truth->inverse_apply(r.left_camera.translation);
+      for (const Vec3& p : r.cloud.points) {
+        const Vec3 q = scene.truth->inverse_apply(p);
+        on_front += std::abs(std::abs(q.y()) - 0.0175) < 0.003 && q.y() * eye.y() > 0;
+      }
+      std::printf("box_front: %zu of %zu points on the front face\n", on_front,
+                  r.cloud.points.size());
+      EXPECT_GT(2 * on_front, r.cloud.points.size());
+    }
     // The viewpoint is the left camera centre; the points are in front of it.
     ASSERT_TRUE(r.cloud.viewpoint);
     EXPECT_EQ(r.cloud.viewpoint->translation, r.left_camera.translation);
@@ -152,11 +182,13 @@ TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
       "[ measured ] of %zu scenes: masks %d, >= 8 points %d, median <= 5 mm %d, p95 <= 2 cm %d "
       "(without the support test %d)\n",
       scenes.size(), masks_ok, enough_points, median_ok, p95_ok, p95_ok_unsupported);
-  EXPECT_GE(masks_ok, 11);
-  EXPECT_GE(enough_points, 10);
+  EXPECT_EQ(masks_ok, 12);
+  EXPECT_EQ(enough_points, 12);
   EXPECT_EQ(median_ok, enough_points);
-  EXPECT_GE(p95_ok, 9);
+  EXPECT_EQ(p95_ok, enough_points);
   EXPECT_GT(p95_ok, p95_ok_unsupported);
+  EXPECT_EQ(scenes_checked_without_scale_test, 1);
+  EXPECT_EQ(scenes_checked_with_chance_test, 1);
 }
 
 TEST(RenderedScenes, WithoutSegmentationTheWholeImageIsMatched) {

@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 16, 431, 249]
+  roi: [16, 16, 417, 254]
   head_joints: [0, 0, 0, -0.6981, 0, -0.4014, -0.4712, 0, 0.1396]
 truth: {position: [-0.26, 0.18, -0.1075], orientation: [1, 0, 0, 0]}

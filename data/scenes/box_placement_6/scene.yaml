@@ -8,6 +8,6 @@ object: ../../objects/box.yaml
 camera:
   calibration: calib.yaml
   images: {left: left.png, right: right.png}
-  roi: [16, 36, 466, 236]
+  roi: [16, 36, 461, 238]
   head_joints: [0, 0, 0, -0.5585, 0, -0.3316, -0.5759, 0, 0.1396]
 truth: {position: [-0.28, 0.15, -0.1225], orientation: [0.6532814824381884, -0.2705980500730985, 0.6532814824381883, 0.2705980500730986]}

@@ -28,6 +28,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "ugrasp/core/pose.hpp"
@@ -128,11 +129,27 @@ io::TextureHints default_texture();
 /// that corresponds roughly to the tabletop"): the largest axis-aligned rectangle of pixels whose
 /// rays meet the table top (occlusion ignored), inset by `inset` pixels on every side. All of it
 /// lies on the table, and table is seen all around it, so GrabCut, which takes what is outside
-/// the rectangle as background, learns the table's colour as background. An object near the
-/// table's edge may fall outside it. Throws InputError(where, ...) when the table top is not in
-/// the image or the rectangle is empty after the inset.
+/// the rectangle as background, learns the table's colour as background.
+///
+/// With `object` ([x, y, w, h], the object's silhouette box in the left image) the rectangle is
+/// the largest one of table pixels that, after the inset, still contains that box grown by
+/// `object_margin` pixels (clipped to the image): the object then lies clear of the band along
+/// the rectangle's contour that segmentation drops (vision::SegmentationOptions::contour_band),
+/// whatever the table's outline in the image. Without it the largest rectangle may end on the
+/// object's lowest row when the table's near edge crosses the image.
+///
+/// Throws InputError(where, ...) when the table top is not in the image, the rectangle is empty
+/// after the inset, or no rectangle of table pixels holds the grown object box (an object at the
+/// table's edge in the image).
 std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera, int inset,
-                             const std::string& where);
+                             const std::string& where,
+                             const std::optional<std::array<int, 4>>& object = std::nullopt,
+                             int object_margin = 0);
+
+/// Margin kept around the object's silhouette box inside the rendered scenes' rectangle, pixels:
+/// twice the segmentation's 12-px contour band, so GrabCut also sees table around the object
+/// inside the rectangle.
+inline constexpr int kRoiObjectMargin = 24;
 
 /// Default inset of table_roi, pixels: 2.5 % of the 640-pixel width.
 inline constexpr int kRoiInset = 16;

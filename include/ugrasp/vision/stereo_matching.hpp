@@ -8,14 +8,18 @@
 //      margin holds the descriptors' support.
 //   2. Keypoints are undistorted (undistort_pixels). For each left feature, the candidates are
 //      the right features within `epipolar_tolerance` (1.5 px, §5.1) of its epipolar line F·x_l
-//      in the right image (F from M1, M2, R, T; calibration.hpp); the match is the candidate
-//      with the nearest descriptor (L2 for SIFT, Hamming for ORB and AKAZE). A left feature with
-//      no candidate has no match; several left features may match one right feature, as in the
+//      in the right image (F from M1, M2, R, T; calibration.hpp) whose keypoint size is within
+//      `max_scale_ratio` (2) of the left one's (one surface patch has nearly one image scale in
+//      both eyes; a departure from the paper, see the option); the match is the candidate with
+//      the nearest descriptor (L2 for SIFT, Hamming for ORB and AKAZE). A left feature with no
+//      candidate has no match; several left features may match one right feature, as in the
 //      paper.
-//   3. Optional, off by default to stay with the paper: Lowe's ratio test (nearest / second
-//      nearest candidate distance < ratio; a lone candidate passes) and a left-right check (the
-//      left feature must also be the nearest descriptor among the left features whose pairing
-//      with that right feature passes the same epipolar test).
+//   3. A left-right check (on by default, see the option: the left feature must also be the
+//      nearest descriptor among the left features whose pairing with that right feature passes
+//      the same tests) and, off by default to stay with the paper, an a-contrario test (the
+//      descriptor distance below what 5 % of the pairs of unrelated features reach,
+//      `chance_quantile`) and Lowe's ratio test (nearest / second nearest candidate distance <
+//      ratio; a lone candidate passes).
 //   4. The matches are triangulated (triangulation.hpp) with its depth and reprojection tests.
 //
 // Thread-safety: reentrant (OpenCV may use its own threads inside). Lifetime: the images and
@@ -53,6 +57,29 @@ struct StereoMatchOptions {
   /// Largest distance of a right feature from the left feature's epipolar line (px, in the
   /// undistorted right image). Range > 0; default 1.5 px (paper §5.1).
   double epipolar_tolerance = 1.5;
+  /// Largest ratio of the two keypoint sizes (larger / smaller) of a candidate pair; 0 turns
+  /// the test off. Default 2 (one octave of the detectors' scale space), a departure from paper
+  /// §5.1. The two eyes see a surface patch from directions only B/z apart (68 mm at 0.3-0.6 m:
+  /// 6-13°), so its image scale differs little between them: even at the 75° slant of the
+  /// neighbour support test (stereo_cloud.hpp) the foreshortening along one axis changes by
+  /// cos(62°)/cos(75°) = 1.8 at most, the blob scale (both axes) by its square root, 1.35.
+  /// A pair a whole octave apart is not one surface patch: on the rendered scenes these are
+  /// features on an occluding contour (the ball's rim, where each eye sees a different limb
+  /// and the blob is cut by the silhouette) and wrong partners on the epipolar band
+  /// (docs/vision.md: 16 of the 41 points more than 5 mm off the surface, 1 of 165 within).
+  double max_scale_ratio = 2.0;
+  /// Optional a-contrario test (after Rabin, Delon & Gousseau, "A contrario matching of
+  /// SIFT-like descriptors", ICPR 2008): the match's descriptor distance must be below the
+  /// `chance_quantile` quantile of the distances between unrelated features, estimated from all
+  /// left x right feature pairs (of n_r right features at most one is a left feature's partner,
+  /// so nearly all pairs are unrelated; up to 20000 pairs, sampled evenly). A match no closer
+  /// than 1 unrelated pair in 20 is what the nearest descriptor on an epipolar band gives when
+  /// the true partner was not detected. Range [0, 1); 0 (the default, as in the paper) turns it
+  /// off. Off by default because a repeated texture makes unrelated features alike: on the
+  /// glue stick's checker the correct matches are no closer than chance and 10 points fall to
+  /// 6 (docs/vision.md); on the box scenes it removes the last outliers (largest distance to
+  /// the surface 35 mm -> 7 mm).
+  double chance_quantile = 0.0;
   /// Lowe's ratio test threshold in (0, 1]; 0 (the default, as in the paper) turns it off.
   /// Lowe (IJCV 2004) recommends 0.8 for SIFT.
   double ratio = 0.0;
@@ -90,6 +117,8 @@ struct StereoMatchResult {
   std::size_t left_with_candidates = 0;  // left features with >= 1 right feature on the line
   std::size_t rejected_ratio = 0;        // by the ratio test
   std::size_t rejected_left_right = 0;   // by the left-right check
+  std::size_t rejected_chance = 0;       // by the a-contrario test (chance_quantile)
+  double chance_distance = 0;            // its threshold (descriptor distance), 0 when off
   std::vector<StereoMatch> matches;      // what survived the epipolar test (and the options)
   /// Points for matches[triangulation.index[k]], left camera frame, metres.
   Triangulation triangulation;
