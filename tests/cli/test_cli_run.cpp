@@ -181,11 +181,28 @@ TEST(CliRun, NoSolutionStopsTheChainAndKeepsWhatWasMade) {
 }
 
 TEST(CliRun, PairWithTooFewPointsIsNoSolutionNotBadInput) {
-  // box_placement_7's printed faces are edge-on: its pair triangulates to 2 points, fewer than
-  // the estimate needs. The pair is not bad input: exit 3 at the cloud stage, the cloud kept.
+  // The box of box_placement_7 rendered without print: plain cardboard faces give 2 points,
+  // fewer than the estimate needs. The pair is not bad input: exit 3 at the cloud stage, the
+  // cloud kept. (The shipped box is printed on every face; its pair gives 18 points.)
+  const std::string dir = test_dir("ugrasp_run") + "/plain_box";
+  fs::create_directories(dir);
+  const std::string data = UGRASP_DATA_DIR;
+  write_text(dir + "/box.yaml",
+             "format: ugrasp.object/1\nname: box\nshape: {type: box, size: [0.055, 0.035, "
+             "0.085]}\ntexture: {color: [0.78, 0.62, 0.42]}\n");
+  std::string scene = read_text(data + "/scenes/box_placement_7/render.yaml");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = scene.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    scene.replace(at, from.size(), to);
+  };
+  replace("robot: ../../robots/icub.yaml", "robot: " + data + "/robots/icub.yaml");
+  replace("object: ../../objects/box.yaml", "object: " + dir + "/box.yaml");
+  write_text(dir + "/render.yaml", scene);
+  ASSERT_EQ(run_cli("render --scene '" + dir + "/render.yaml' -o '" + dir + "/pair' --seed 1").code,
+            0);
   const std::string out = test_dir("ugrasp_run") + "/too_few";
-  const auto r = run_cli("run '" + std::string(UGRASP_DATA_DIR) +
-                         "/scenes/box_placement_7/scene.yaml' --no-pictures -o '" + out + "'");
+  const auto r = run_cli("run '" + dir + "/pair/scene.yaml' --no-pictures -o '" + out + "'");
   ASSERT_EQ(r.code, 3) << r.err;
   const json s = read_json(out + "/summary.json");
   EXPECT_EQ(s["stopped_at"], "cloud");

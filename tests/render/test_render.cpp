@@ -290,6 +290,31 @@ TEST(RenderImage, TableRoiIsInsetInsideTheTable) {
   EXPECT_GE(roi[0], kRoiInset);
   EXPECT_LE(roi[0] + roi[2], 640 - kRoiInset);
   EXPECT_THROW(table_roi(scene.table, rig.left, 400, "t"), InputError);
+
+  // With an object box the rectangle holds it grown by the margin: a box in the middle keeps the
+  // largest rectangle; one low in it (like box_placement_8's) gives a rectangle reaching below
+  // it, still all table; a box no table rectangle holds is an error naming the margin.
+  const int cx = roi[0] + roi[2] / 2, cy = roi[1] + roi[3] / 2;
+  EXPECT_EQ(table_roi(scene.table, rig.left, kRoiInset, "t", std::array<int, 4>{cx, cy, 10, 10},
+                      kRoiObjectMargin),
+            roi);
+  const std::array<int, 4> low{cx, roi[1] + roi[3] - 20, 30, 20};
+  const std::array<int, 4> held =
+      table_roi(scene.table, rig.left, kRoiInset, "t", low, kRoiObjectMargin);
+  EXPECT_LE(held[0], low[0] - kRoiObjectMargin);
+  EXPECT_LE(held[1], low[1] - kRoiObjectMargin);
+  EXPECT_GE(held[0] + held[2], low[0] + low[2] + kRoiObjectMargin);
+  EXPECT_GE(held[1] + held[3], low[1] + low[3] + kRoiObjectMargin);
+  for (int y = held[1]; y < held[1] + held[3]; ++y)
+    for (int x = held[0]; x < held[0] + held[2]; ++x)
+      ASSERT_EQ(v.labels[static_cast<std::size_t>(y * 640 + x)], kTable) << x << ", " << y;
+  try {
+    table_roi(scene.table, rig.left, kRoiInset, "t", std::array<int, 4>{0, 0, 640, 480},
+              kRoiObjectMargin);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("24-pixel margin"), std::string::npos) << e.what();
+  }
 }
 
 // Bad input: an InputError naming the file and field, and nothing written.
