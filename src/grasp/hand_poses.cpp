@@ -30,6 +30,18 @@ std::vector<std::pair<std::string, Vec3>> axis_directions(const char* suffix) {
 
 }  // namespace
 
+Pose candidate_frame(const AnyShape& shape, const Pose& object_pose) {
+  if (std::holds_alternative<Sphere>(shape)) return Pose(Quat::Identity(), object_pose.translation);
+  if (std::holds_alternative<Cylinder>(shape)) {
+    const Vec3 axis = object_pose.rotation * Vec3::UnitZ();
+    const Vec3 x = perpendicular(axis);
+    Mat3 r;
+    r << x, axis.cross(x), axis;
+    return Pose(Quat(r), object_pose.translation);
+  }
+  return object_pose;
+}
+
 std::vector<std::pair<std::string, Vec3>> main_directions(const AnyShape& shape,
                                                           const HandPoseOptions& o) {
   if (o.radial_directions < 1 || o.radial_directions > 72)
@@ -115,6 +127,7 @@ std::vector<HandPoseCandidate> sample_hand_poses(const AnyShape& shape, const Po
     if (!(s >= 0.0) || !std::isfinite(s)) throw std::invalid_argument("standoffs must be >= 0");
   for (double l : o.lateral_offsets)
     if (!std::isfinite(l)) throw std::invalid_argument("lateral offsets must be finite");
+  const Pose frame = candidate_frame(shape, object_pose);
   std::vector<HandPoseCandidate> out;
   for (const auto& [name, a] : main_directions(shape, o)) {
     const Vec3 base = perpendicular(a);
@@ -124,8 +137,7 @@ std::vector<HandPoseCandidate> sample_hand_poses(const AnyShape& shape, const Po
       for (double standoff : o.standoffs)
         for (double lateral : o.lateral_offsets) {
           const Pose local = hand_pose_for(shape, hand, a, closing, standoff, lateral);
-          out.push_back(
-              {object_pose * local, object_pose.rotation * a, name, roll, standoff, lateral});
+          out.push_back({frame * local, frame.rotation * a, name, roll, standoff, lateral});
         }
     }
   }

@@ -53,7 +53,7 @@ TEST(OutcomeTable, SampledPosesAtOnePoseSlow) {
   // docs/grasp.md's table, measured with this test.
   check_table({{"box", test::paper_box(), {0, 180, 0, 12, 168}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 32, 336}, 600},
-               {"ball", Sphere(0.02), {112, 112, 0, 527, 89}, 840}},
+               {"ball", Sphere(0.02), {112, 112, 0, 528, 88}, 840}},
               {});
 }
 
@@ -62,7 +62,7 @@ TEST(OutcomeTable, SampledPosesAtOnePosePerMotorSlow) {
   so.closing = ClosingModel::kPerMotor;
   check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 32, 336}, 600},
-               {"ball", Sphere(0.02), {112, 112, 0, 526, 90}, 840}},
+               {"ball", Sphere(0.02), {112, 112, 0, 528, 88}, 840}},
               so);
 }
 
@@ -71,7 +71,7 @@ TEST(OutcomeTable, SampledPosesAtOnePoseStopWholeFingerSlow) {
   so.closing = ClosingModel::kWholeFinger;
   check_table({{"box", test::paper_box(), {0, 180, 0, 4, 176}, 360},
                {"glue stick", Cylinder(0.014, 0.1), {32, 200, 0, 48, 320}, 600},
-               {"ball", Sphere(0.02), {112, 112, 0, 526, 90}, 840}},
+               {"ball", Sphere(0.02), {112, 112, 0, 528, 88}, 840}},
               so);
 }
 

@@ -58,6 +58,39 @@ int first_success(const GraspSimulator& sim, const std::vector<HandPoseCandidate
   return -1;
 }
 
+// A sphere's orientation and a cylinder's angle about its axis are unobservable: two object
+// poses that differ only by them give the same candidates (palm poses and approaches), while a
+// box turned about its axis by 30 degrees gives candidates turned with it.
+TEST(HandPoses, UnobservableRotationsDoNotMoveTheCandidates) {
+  const auto& spec = *right_hand().grasp();
+  const Vec3 at(-0.3, 0.1, -0.1);
+  const Quat tilt(Eigen::AngleAxisd(0.4, Vec3(1, 2, 0).normalized()));
+  const Quat turned = tilt * Quat(Eigen::AngleAxisd(1.1, Vec3::UnitZ()));
+  const auto same = [&](const AnyShape& shape, const Quat& a, const Quat& b) {
+    const auto pa = sample_hand_poses(shape, Pose(a, at), spec);
+    const auto pb = sample_hand_poses(shape, Pose(b, at), spec);
+    EXPECT_EQ(pa.size(), pb.size());
+    int equal = 0;
+    for (std::size_t i = 0; i < pa.size() && i < pb.size(); ++i)
+      equal += (pa[i].palm.translation - pb[i].palm.translation).norm() < 1e-12 &&
+               pa[i].palm.rotation.angularDistance(pb[i].palm.rotation) < 1e-9 &&
+               (pa[i].approach - pb[i].approach).norm() < 1e-12;
+    return equal;
+  };
+  const Quat random_rotation(Eigen::AngleAxisd(2.3, Vec3(-1, 0.5, 3).normalized()));
+  EXPECT_EQ(same(Sphere(0.02), Quat::Identity(), random_rotation), 336);
+  EXPECT_EQ(same(Cylinder(0.014, 0.1), tilt, turned), 240);
+  // The cylinder's axis is observable: tilting it moves the candidates.
+  EXPECT_EQ(same(Cylinder(0.014, 0.1), Quat::Identity(), tilt), 0);
+  EXPECT_EQ(same(test::paper_box(), tilt, turned), 0);
+  // The candidates of a cylinder approach along its axis and perpendicular to it.
+  const Vec3 axis = turned * Vec3::UnitZ();
+  for (const auto& c : sample_hand_poses(Cylinder(0.014, 0.1), Pose(turned, at), spec)) {
+    const double along = std::abs(c.approach.dot(axis));
+    EXPECT_TRUE(std::abs(along - 1) < 1e-12 || along < 1e-12) << c.direction;
+  }
+}
+
 TEST(GraspSimulation, ASuccessfulGraspPassesAllTestsWithContactsOnTheSurface) {
   const AnyShape stick = Cylinder(0.014, 0.1);  // data/objects/glue_stick.yaml's size
   const GraspSimulator sim(right_hand(), stick);

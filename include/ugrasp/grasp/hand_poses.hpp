@@ -3,7 +3,8 @@
 // different orientations and offsets to the hand, similarly to Miller et al." (ICRA 2003), centred
 // on the object's most likely pose.
 //
-// Main directions (object frame, the direction the palm moves in, toward the object):
+// Main directions (object frame — for a sphere or a cylinder, candidate_frame() — the direction
+// the palm moves in, toward the object):
 //   box        the 6 face normals, inward (Miller's box grasps);
 //   cylinder   the 2 axis directions and `radial_directions` radial ones (Miller's cap and side
 //              grasps);
@@ -64,7 +65,17 @@ double support(const AnyShape& shape, const Vec3& u);
 Pose hand_pose_for(const AnyShape& shape, const robot::HandGraspSpec& hand, const Vec3& approach,
                    const Vec3& closing, double standoff, double lateral);
 
-/// Every candidate of the header comment around `object_pose` (the most likely pose).
+/// The frame the candidates are built in: `object_pose`, except for the rotations a shape cannot
+/// show. A sphere's orientation and a cylinder's angle about its axis fit any cloud equally well,
+/// so the most likely pose carries an arbitrary value of them, and candidates made in it would
+/// point in arbitrary world directions (most out of the arm's reach). A sphere's frame is the
+/// world's axes at its centre; a cylinder's keeps its axis (z) and takes as x the world axis least
+/// aligned with it, made perpendicular. The shape, and so every simulation, is the same in either
+/// frame.
+Pose candidate_frame(const AnyShape& shape, const Pose& object_pose);
+
+/// Every candidate of the header comment around `object_pose` (the most likely pose), built in
+/// candidate_frame(shape, object_pose).
 std::vector<HandPoseCandidate> sample_hand_poses(const AnyShape& shape, const Pose& object_pose,
                                                  const robot::HandGraspSpec& hand,
                                                  const HandPoseOptions& options = {});
