@@ -108,6 +108,21 @@ void warn_on_huge_cloud(std::size_t points, std::size_t max_points, const std::s
                  name.c_str(), points);
 }
 
+// Every potential evaluation asks the mesh for each kept point's closest surface point, and on
+// finer meshes each query visits more leaves: measured on one 20-point cloud of a 6 cm blob,
+// 2.4 / 8.3 / 37 s of CPU at 10^4 / 10^5 / 10^6 triangles (docs/hardening.md "Huge inputs").
+constexpr std::size_t kHugeMeshTriangles = 100000;
+
+void warn_on_huge_mesh(const AnyShape& shape, const std::string& spec) {
+  const auto* mesh = std::get_if<TriangleMesh>(&shape);
+  if (!mesh || mesh->triangles().size() <= kHugeMeshTriangles) return;
+  std::fprintf(stderr,
+               "ugrasp estimate: warning: %s has %zu triangles; the estimate's time grows with "
+               "them (about a minute of CPU at 10^6, seconds at 10^4): consider a simplified "
+               "mesh, or --time-limit\n",
+               spec.c_str(), mesh->triangles().size());
+}
+
 constexpr double kMaxTimeLimit = 86400.0;  // s: a day; longer is a typo, not a budget
 
 int run_estimate(const EstimateArgs& a) {
@@ -187,6 +202,7 @@ int run_estimate(const EstimateArgs& a) {
       opt.scene.boxes.push_back({b.name, b.pose, b.size});
   }
   const AnyShape shape = io::load_shape(a.shape, "--shape");
+  warn_on_huge_mesh(shape, a.shape);
   PointCloud cloud = io::read_point_cloud(a.cloud);
   if (cloud.skipped_nan_points > 0)
     std::fprintf(stderr,

@@ -667,6 +667,9 @@ TEST(CliBadInputs, CloudAndCalibrate) {
     return cloud(
         put(name + "_scene.yaml", camera_scene_text(kCameraDir + "/calib.yaml", put(name, bytes))));
   };
+  // A PNG signature and IHDR chunk stating 20000 x 20000 pixels, nothing after them.
+  const std::string huge_png_header = std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16) +
+                                      std::string("\0\0\x4e\x20\0\0\x4e\x20\x08\0\0\0\0", 13);
   const std::string matrix_m1 = calib.substr(calib.find("M1:"));
   const std::string first_m1_value = "4.4359548999999998e+02";
   const auto calibrate = [&](const std::string& left, const std::string& extra = "") {
@@ -700,6 +703,9 @@ TEST(CliBadInputs, CloudAndCalibrate) {
       {"empty image", with_left("empty.png", ""), {"empty.png"}},
       {"truncated image", with_left("half.png", first_half(png)), {"half.png"}},
       {"garbage image", with_left("garbage.png", garbage(2000, 15)), {"garbage.png"}},
+      {"a 20000 x 20000 image (its header: refused before decoding)",
+       with_left("huge.png", huge_png_header),
+       {"huge.png", "20000 x 20000"}},
       {"scene with an ROI off the image",
        cloud(put("roi_scene.yaml", replaced(camera_scene_text(), "roi: [16, 56, 509, 234]",
                                             "roi: [600, 56, 509, 234]"))),
@@ -718,6 +724,9 @@ TEST(CliBadInputs, CloudAndCalibrate) {
        calibrate(put("garbage_left.png", garbage(1500, 16))),
        {"garbage_left.png"}},
       {"calibrate: empty image", calibrate(put("empty_left.png", "")), {"empty_left.png"}},
+      {"calibrate: a 20000 x 20000 image",
+       calibrate(put("huge_left.png", huge_png_header)),
+       {"huge_left.png", "20000 x 20000"}},
       {"calibrate: out-of-range --square",
        "calibrate --left " + kCameraDir + "/left.png --right " + kCameraDir +
            "/right.png --board 9x6 --square 0 -o {OUT}/calib.yaml",

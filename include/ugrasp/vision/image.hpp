@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,8 +55,23 @@ struct PixelRect {
   }
 };
 
+/// Largest image read_gray_image and read_color_image decode: 2^26 = 67.1 M pixels (an 8192 x 8192
+/// image; the largest camera sensors have ~50 M): decoding takes 3 bytes per pixel and more in the
+/// conversions, so an absurd size is refused from the header (docs/hardening.md "Huge inputs").
+inline constexpr std::int64_t kMaxImagePixels = std::int64_t{1} << 26;
+
+/// Width and height as the file's header states them, without decoding: PNG (IHDR), JPEG (the
+/// first SOF marker), BMP and binary or text PNM (PGM, PPM, PBM). std::nullopt for other formats
+/// or a header this cannot read (imread then decides). Throws InputError when the file cannot
+/// be opened.
+struct ImageSize {
+  std::int64_t width = 0, height = 0;
+};
+std::optional<ImageSize> image_header_size(const std::string& path);
+
 /// Reads any format OpenCV's imread decodes (PNG, JPEG, PGM, ...) and converts it to 8-bit gray.
-/// Throws InputError(path, ...) when the file is missing or not a decodable image.
+/// Throws InputError(path, ...) when the file is missing or not a decodable image, or when its
+/// header states more than kMaxImagePixels pixels (checked before anything is decoded).
 GrayImage read_gray_image(const std::string& path);
 
 /// Reads any format imread decodes as 8-bit colour (a gray file gives R = G = B). Throws
