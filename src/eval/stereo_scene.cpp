@@ -125,10 +125,13 @@ Scene make_stereo_scene(const std::vector<EvalObject>& objects, const robot::Rob
 
   vision::StereoInput in;
   in.calibration = render::calibration_of(rig);
-  in.left = to_color(std::move(render::render_view(drawn, rig.left, ro, 0).image));
+  render::RenderedView left = render::render_view(drawn, rig.left, ro, 0);
+  // `ugrasp render`'s rectangle: the largest table rectangle holding the object's silhouette
+  // with a margin (docs/render.md "ROI").
+  const std::array<int, 4> roi = render::scene_table_roi(
+      world.table, rig.left, left, "eval scene " + std::to_string(index) + ": table");
+  in.left = to_color(std::move(left.image));
   in.right = to_color(std::move(render::render_view(drawn, rig.right, ro, 1).image));
-  const std::array<int, 4> roi =
-      render::table_roi(world.table, rig.left, render::kRoiInset, "eval scene table");
   in.roi = {roi[0], roi[1], roi[2], roi[3]};
   in.left_camera = rig.left.pose;
   in.scene_file = "eval scene " + std::to_string(index);

@@ -342,4 +342,21 @@ std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera
   return {bx + inset, by + inset, bw - 2 * inset, bh - 2 * inset};
 }
 
+std::optional<std::array<int, 4>> object_silhouette_box(const RenderedView& view) {
+  const int w = view.image.width, h = view.image.height;
+  int x0 = w, y0 = h, x1 = -1, y1 = -1;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (view.labels[std::size_t(y * w + x)] == kObject)
+        x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+  if (x1 < 0) return std::nullopt;
+  return std::array<int, 4>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+std::array<int, 4> scene_table_roi(const io::SceneBox& table, const CameraView& left,
+                                   const RenderedView& left_view, const std::string& where) {
+  return table_roi(table, left, kRoiInset, where, object_silhouette_box(left_view),
+                   kRoiObjectMargin);
+}
+
 }  // namespace ugrasp::render

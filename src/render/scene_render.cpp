@@ -7,7 +7,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <optional>
 #include <system_error>
 #include <vector>
 
@@ -73,18 +72,7 @@ RenderFilesResult render_scene_files(const std::string& scene_file, const std::s
   const auto t1 = std::chrono::steady_clock::now();
 
   // The rectangle holds the object's silhouette (centre-ray labels) with a margin.
-  std::optional<std::array<int, 4>> object_box;
-  {
-    const int w = left.image.width, h = left.image.height;
-    int x0 = w, y0 = h, x1 = -1, y1 = -1;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        if (left.labels[std::size_t(y * w + x)] == kObject)
-          x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
-    if (x1 >= 0) object_box = std::array<int, 4>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
-  }
-  const std::array<int, 4> roi = table_roi(in.table, rig.left, kRoiInset, scene_file + ": table",
-                                           object_box, kRoiObjectMargin);
+  const std::array<int, 4> roi = scene_table_roi(in.table, rig.left, left, scene_file + ": table");
   out.camera->roi = roi;
 
   RenderFilesResult r;

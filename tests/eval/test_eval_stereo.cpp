@@ -94,7 +94,7 @@ TEST(EvalStereoSlow, CloudsFromRenderedPairsOnTheTrueSurface) {
         s.cloud_median_distance,
         median_surface_distance(objects()[std::size_t(s.object)].shape, s.truth, s.cloud));
   }
-  // Seed 2014: 10, 1, 11 and 17 points; medians 1.3, 1.2, 0.8 and 1.4 mm. The glue stick on its
+  // Seed 2014: 24, 1, 11 and 19 points; medians 0.7, 1.2, 0.8 and 1.4 mm. The glue stick on its
   // cap shows the chain almost nothing it can match (one point): a too-few-points row.
   EXPECT_GE(with_points, 3);
   EXPECT_GE(enough, 3);

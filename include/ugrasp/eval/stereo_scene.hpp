@@ -9,7 +9,8 @@
 // torso upright, eyes tilted -0.6108 rad (near the -35 deg limit), version 0, vergence 0.1396 rad
 // (8 deg); the neck pitch and yaw are solved (Gauss-Newton, clamped to the joint limits) so that
 // the object's centre projects, averaged over both cameras, onto the principal points. The table
-// rectangle for GrabCut is table_roi's (docs/render.md "ROI").
+// rectangle for GrabCut is `ugrasp render`'s, render::scene_table_roi (the largest table rectangle
+// holding the object's silhouette with a margin; docs/render.md "ROI").
 //
 // Determinism: the sensor noise seed is drawn from Rng(seed).stream(index), the renderer and the
 // chain do not depend on the thread count, so a scene is fully determined by (objects, seed,

@@ -146,6 +146,17 @@ std::array<int, 4> table_roi(const io::SceneBox& table, const CameraView& camera
                              const std::optional<std::array<int, 4>>& object = std::nullopt,
                              int object_margin = 0);
 
+/// The bounding box [x, y, w, h] of the pixels labelled kObject (centre-ray labels) in `view`;
+/// nullopt when the object is not in the image.
+std::optional<std::array<int, 4>> object_silhouette_box(const RenderedView& view);
+
+/// The rendered scenes' rectangle (`ugrasp render`, `ugrasp eval --stereo`): table_roi with the
+/// kRoiInset inset, holding the object's silhouette in `left_view` (the view rendered through
+/// `left`) with a kRoiObjectMargin margin; the plain largest table rectangle when the object is
+/// not in the image. Throws table_roi's InputError(where, ...).
+std::array<int, 4> scene_table_roi(const io::SceneBox& table, const CameraView& left,
+                                   const RenderedView& left_view, const std::string& where);
+
 /// Margin kept around the object's silhouette box inside the rendered scenes' rectangle, pixels:
 /// twice the segmentation's 12-px contour band, so GrabCut also sees table around the object
 /// inside the rectangle.
