@@ -64,7 +64,10 @@ if(UGRASP_BUILD_TESTS OR UGRASP_FUZZ)
     endif()
     if(UGRASP_BUILD_TESTS)
       add_test(NAME Fuzz.${name}_corpus COMMAND ugrasp_${name} ${replay_args})
-      set_tests_properties(Fuzz.${name}_corpus PROPERTIES LABELS fuzz)
+      # A declared size too large to allocate (a 48 GB calibration matrix) makes malloc return
+      # null, as it does without ASan, where OpenCV then throws; ASan would abort instead.
+      set_tests_properties(Fuzz.${name}_corpus PROPERTIES LABELS fuzz
+                           ENVIRONMENT "ASAN_OPTIONS=allocator_may_return_null=1:detect_leaks=1")
     endif()
     target_link_libraries(ugrasp_${name} PRIVATE ugrasp::ugrasp ugrasp_warnings)
     target_compile_definitions(ugrasp_${name} PRIVATE UGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
