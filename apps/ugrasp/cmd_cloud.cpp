@@ -97,8 +97,11 @@ int run_cloud(const CloudArgs& a) {
   }
   j["counts"] = {{"features_left", c.features_left},
                  {"features_right", c.features_right},
+                 {"rejected_scale_pairs", c.rejected_scale_pairs},
+                 {"rejected_scale", c.rejected_scale},
                  {"left_with_candidates", c.left_with_candidates},
                  {"rejected_ratio", c.rejected_ratio},
+                 {"rejected_chance", c.rejected_chance},
                  {"rejected_left_right", c.rejected_left_right},
                  {"matches", c.matches},
                  {"rejected_depth", c.rejected_depth},

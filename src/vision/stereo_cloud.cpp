@@ -266,7 +266,10 @@ StereoCloudResult stereo_cloud(const StereoInput& in, const StereoCloudOptions& 
   c.features_left = r.match.keypoints_left.size();
   c.features_right = r.match.keypoints_right.size();
   c.left_with_candidates = r.match.left_with_candidates;
+  c.rejected_scale_pairs = r.match.rejected_scale_pairs;
+  c.rejected_scale = r.match.rejected_scale;
   c.rejected_ratio = r.match.rejected_ratio;
+  c.rejected_chance = r.match.rejected_chance;
   c.rejected_left_right = r.match.rejected_left_right;
   c.matches = r.match.matches.size();
   c.rejected_depth = tri.rejected_depth;

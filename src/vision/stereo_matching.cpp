@@ -206,6 +206,7 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
   std::vector<Best> best_for_left(nl);
   std::vector<Best> best_for_right(nr);  // best left feature per right feature (left-right check)
   std::vector<bool> has_candidate(nl, false);
+  std::vector<bool> on_band(nl, false);  // a right feature on the line, before the scale test
   for (std::size_t i = 0; i < nl; ++i) {
     const Vec3 line = F * ul[i].homogeneous();
     const double ln = line.head<2>().norm();
@@ -214,9 +215,13 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
     for (std::size_t j = 0; j < nr; ++j) {
       const double epi = std::abs(line.dot(ur[j].homogeneous())) / ln;
       if (!(epi <= o.epipolar_tolerance)) continue;
+      on_band[i] = true;
       if (o.max_scale_ratio > 0) {  // one surface patch: nearly one image scale in both eyes
         const double sl = fl.keypoints[i].size, sr = fr.keypoints[j].size;
-        if (!(std::max(sl, sr) <= o.max_scale_ratio * std::min(sl, sr))) continue;
+        if (!(std::max(sl, sr) <= o.max_scale_ratio * std::min(sl, sr))) {
+          ++res.rejected_scale_pairs;
+          continue;
+        }
       }
       has_candidate[i] = true;
       const double d = cv::norm(di, fr.descriptors.row(static_cast<int>(j)), norm);
@@ -239,6 +244,7 @@ StereoMatchResult match_stereo(const StereoView& left, const StereoView& right,
 
   std::vector<Vec2> ml, mr;
   for (std::size_t i = 0; i < nl; ++i) {
+    if (on_band[i] && !has_candidate[i]) ++res.rejected_scale;
     if (!has_candidate[i]) continue;
     ++res.left_with_candidates;
     const Best& b = best_for_left[i];

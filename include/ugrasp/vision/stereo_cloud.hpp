@@ -114,7 +114,9 @@ std::size_t drop_unsupported_points(Triangulation& tri, const StereoCalibration&
 struct StereoCloudCounts {
   std::size_t features_left = 0, features_right = 0;
   std::size_t left_with_candidates = 0;  ///< left features with a right feature on the line
-  std::size_t rejected_ratio = 0, rejected_left_right = 0;
+  /// The scale test's candidate pairs and left features (StereoMatchResult).
+  std::size_t rejected_scale_pairs = 0, rejected_scale = 0;
+  std::size_t rejected_ratio = 0, rejected_chance = 0, rejected_left_right = 0;
   std::size_t matches = 0;
   std::size_t rejected_depth = 0, rejected_reprojection = 0;
   std::size_t rejected_support = 0;  ///< triangulated, but dropped by the neighbour support test

@@ -114,12 +114,18 @@ struct StereoMatchTimings {
 
 struct StereoMatchResult {
   std::vector<Vec2> keypoints_left, keypoints_right;  // every feature detected (pixels)
-  std::size_t left_with_candidates = 0;  // left features with >= 1 right feature on the line
-  std::size_t rejected_ratio = 0;        // by the ratio test
-  std::size_t rejected_left_right = 0;   // by the left-right check
-  std::size_t rejected_chance = 0;       // by the a-contrario test (chance_quantile)
-  double chance_distance = 0;            // its threshold (descriptor distance), 0 when off
-  std::vector<StereoMatch> matches;      // what survived the epipolar test (and the options)
+  /// Left features with >= 1 right feature on the line that passes the scale test.
+  std::size_t left_with_candidates = 0;
+  /// Candidate pairs (a left feature, a right feature within the epipolar tolerance of its
+  /// line) the scale test dropped, and the left features that lost all their candidates to it
+  /// (not in left_with_candidates). Each left feature of left_with_candidates ends in one of
+  /// rejected_ratio, rejected_chance, rejected_left_right or matches.
+  std::size_t rejected_scale_pairs = 0, rejected_scale = 0;
+  std::size_t rejected_ratio = 0;       // by the ratio test
+  std::size_t rejected_left_right = 0;  // by the left-right check
+  std::size_t rejected_chance = 0;      // by the a-contrario test (chance_quantile)
+  double chance_distance = 0;           // its threshold (descriptor distance), 0 when off
+  std::vector<StereoMatch> matches;     // what survived the epipolar test (and the options)
   /// Points for matches[triangulation.index[k]], left camera frame, metres.
   Triangulation triangulation;
   StereoMatchTimings timings;
