@@ -127,9 +127,21 @@ Scene make_stereo_scene(const std::vector<EvalObject>& objects, const robot::Rob
   in.calibration = render::calibration_of(rig);
   render::RenderedView left = render::render_view(drawn, rig.left, ro, 0);
   // `ugrasp render`'s rectangle: the largest table rectangle holding the object's silhouette
-  // with a margin (docs/render.md "ROI").
-  const std::array<int, 4> roi = render::scene_table_roi(
-      world.table, rig.left, left, "eval scene " + std::to_string(index) + ": table");
+  // with a margin (docs/render.md "ROI"). A drawn pose near the table's edge in the image can
+  // leave no such rectangle (seed 2014 scene 32), where `ugrasp render` refuses the scene; a run
+  // keeps the scene with the silhouette without the margin, else the plain largest rectangle.
+  const std::string where = "eval scene " + std::to_string(index) + ": table";
+  std::array<int, 4> roi{};
+  try {
+    roi = render::scene_table_roi(world.table, rig.left, left, where);
+  } catch (const InputError&) {
+    try {
+      roi = render::table_roi(world.table, rig.left, render::kRoiInset, where,
+                              render::object_silhouette_box(left), 0);
+    } catch (const InputError&) {
+      roi = render::table_roi(world.table, rig.left, render::kRoiInset, where);
+    }
+  }
   in.left = to_color(std::move(left.image));
   in.right = to_color(std::move(render::render_view(drawn, rig.right, ro, 1).image));
   in.roi = {roi[0], roi[1], roi[2], roi[3]};

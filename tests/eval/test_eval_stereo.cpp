@@ -4,7 +4,7 @@
 // on the true surface (median distance < 1 cm for most); a scene under 8 points is a "too few
 // points" row, counted in the aggregate; the rows do not depend on the thread count and two
 // shards merge into the unsharded run. The suite name carries "Slow": the sanitizer stage of
-// .ci/run leaves it out (12 renders, ~30 s in Release).
+// .ci/run leaves it out (14 renders, ~35 s in Release).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,9 +13,11 @@
 #include <string>
 
 #include "cli/cli_run.hpp"
+#include "ugrasp/core/error.hpp"
 #include "ugrasp/eval/results.hpp"
 #include "ugrasp/eval/stereo_scene.hpp"
 #include "ugrasp/render/camera.hpp"
+#include "ugrasp/render/renderer.hpp"
 #include "ugrasp/robot/model.hpp"
 
 // Its own namespace: a unity build puts this file in one unit with test_eval.cpp.
@@ -104,6 +106,42 @@ TEST(EvalStereoSlow, CloudsFromRenderedPairsOnTheTrueSurface) {
   Pose moved = ball.truth;
   moved.translation.y() += 0.06;
   EXPECT_GT(median_surface_distance(objects()[2].shape, moved, ball.cloud), 0.01);
+}
+
+// Seed 2014's scene 32 (a box near the table's edge in the image): no table rectangle holds
+// its silhouette with the 24-px margin, which `ugrasp render` refuses; the run keeps the scene
+// with the silhouette held without the margin.
+TEST(EvalStereoSlow, ObjectAtTheTableEdgeInTheImageKeepsItsScene) {
+  constexpr int kEdgeScene = 32;
+  const Scene drawn = make_scene(objects(), kSeed, kEdgeScene);
+  const EvalObject& obj = objects()[std::size_t(drawn.object)];
+  const render::StereoRig rig = render::rig_from_head_joints(
+      icub(), gaze_head_joints(icub(), drawn.truth.translation), "test", "gaze");
+  io::Scene world;
+  const grasp::EnvironmentBox& t = SceneOptions{}.workspace.table;
+  world.table = {t.name, t.pose, t.size};
+  render::RenderOptions ro;
+  ro.threads = 1;
+  const render::RenderedView left = render::render_view(
+      render::RenderScene(world, obj.shape, obj.texture, drawn.truth), rig.left, ro, 0);
+  const auto box = render::object_silhouette_box(left);
+  ASSERT_TRUE(box.has_value());
+  EXPECT_THROW(render::scene_table_roi(world.table, rig.left, left, "t"), InputError);
+  const std::array<int, 4> roi =
+      render::table_roi(world.table, rig.left, render::kRoiInset, "t", box, 0);
+  EXPECT_LE(roi[0], (*box)[0]);
+  EXPECT_GE(roi[0] + roi[2], (*box)[0] + (*box)[2]);
+  EXPECT_LE(roi[1], (*box)[1]);
+  EXPECT_GE(roi[1] + roi[3], (*box)[1] + (*box)[3]);
+
+  StereoSceneOptions o;
+  o.threads = 1;
+  Scene s;
+  ASSERT_NO_THROW(s = make_stereo_scene(objects(), icub(), kSeed, kEdgeScene, {}, o));
+  EXPECT_TRUE(s.stereo);
+  EXPECT_EQ(s.object, drawn.object);
+  std::printf("[ measured ] scene %d %s: %d points, median distance to the surface %.2f mm\n",
+              kEdgeScene, obj.name.c_str(), s.points, 1e3 * s.cloud_median_distance);
 }
 
 std::string without_timings(const std::string& csv, int columns) {
