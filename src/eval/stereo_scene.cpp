@@ -128,8 +128,8 @@ Scene make_stereo_scene(const std::vector<EvalObject>& objects, const robot::Rob
   render::RenderedView left = render::render_view(drawn, rig.left, ro, 0);
   // `ugrasp render`'s rectangle: the largest table rectangle holding the object's silhouette
   // with a margin (docs/render.md "ROI"). A drawn pose near the table's edge in the image can
-  // leave no such rectangle (seed 2014 scene 32), where `ugrasp render` refuses the scene; a run
-  // keeps the scene with the silhouette without the margin, else the plain largest rectangle.
+  // leave no such rectangle (seed 2014 scenes 32, 56), where `ugrasp render` refuses the scene; a
+  // run keeps the scene with the silhouette without the margin, else the plain largest rectangle.
   const std::string where = "eval scene " + std::to_string(index) + ": table";
   std::array<int, 4> roi{};
   try {

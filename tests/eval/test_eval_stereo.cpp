@@ -110,7 +110,7 @@ TEST(EvalStereoSlow, CloudsFromRenderedPairsOnTheTrueSurface) {
 
 // Seed 2014's scene 32 (a box near the table's edge in the image): no table rectangle holds
 // its silhouette with the 24-px margin, which `ugrasp render` refuses; the run keeps the scene
-// with the silhouette held without the margin.
+// with the silhouette held without the margin (0 points, as with the plain largest rectangle).
 TEST(EvalStereoSlow, ObjectAtTheTableEdgeInTheImageKeepsItsScene) {
   constexpr int kEdgeScene = 32;
   const Scene drawn = make_scene(objects(), kSeed, kEdgeScene);
@@ -140,6 +140,7 @@ TEST(EvalStereoSlow, ObjectAtTheTableEdgeInTheImageKeepsItsScene) {
   ASSERT_NO_THROW(s = make_stereo_scene(objects(), icub(), kSeed, kEdgeScene, {}, o));
   EXPECT_TRUE(s.stereo);
   EXPECT_EQ(s.object, drawn.object);
+  EXPECT_EQ(s.points, 0);  // a too-few-points row
   std::printf("[ measured ] scene %d %s: %d points, median distance to the surface %.2f mm\n",
               kEdgeScene, obj.name.c_str(), s.points, 1e3 * s.cloud_median_distance);
 }
