@@ -123,6 +123,15 @@ TEST(RenderedScenes, CloudsLieOnTheTrueSurfaceAndMasksCoverTheObject) {
         r.timings.features, r.timings.matching, r.timings.triangulation);
     masks_ok += coverage >= 0.8 && on_table <= 0.05;
     EXPECT_LE(on_table, 0.05);  // never the table: the rectangle lies on it
+    // The counts account for every left feature with a candidate and every match (the
+    // ledger docs/vision.md describes under `ugrasp cloud`).
+    const StereoCloudCounts& n = r.counts;
+    EXPECT_EQ(n.left_with_candidates,
+              n.rejected_ratio + n.rejected_chance + n.rejected_left_right + n.matches);
+    EXPECT_EQ(n.matches,
+              n.rejected_depth + n.rejected_reprojection + n.rejected_support + n.points);
+    EXPECT_LE(n.rejected_scale, n.rejected_scale_pairs);
+    EXPECT_LE(n.rejected_scale + n.left_with_candidates, n.features_left);
     if (r.counts.points < 8) continue;
     ++enough_points;
     median_ok += median <= 0.005;
