@@ -131,13 +131,16 @@ Scene make_stereo_scene(const std::vector<EvalObject>& objects, const robot::Rob
   // leave no such rectangle (seed 2014 scenes 32, 56), where `ugrasp render` refuses the scene; a
   // run keeps the scene with the silhouette without the margin, else the plain largest rectangle.
   const std::string where = "eval scene " + std::to_string(index) + ": table";
+  const auto silhouette = render::object_silhouette_box(left);
+  const auto roi_holding = [&](int margin) {
+    return render::table_roi(world.table, rig.left, render::kRoiInset, where, silhouette, margin);
+  };
   std::array<int, 4> roi{};
   try {
-    roi = render::scene_table_roi(world.table, rig.left, left, where);
+    roi = roi_holding(render::kRoiObjectMargin);
   } catch (const InputError&) {
     try {
-      roi = render::table_roi(world.table, rig.left, render::kRoiInset, where,
-                              render::object_silhouette_box(left), 0);
+      roi = roi_holding(0);
     } catch (const InputError&) {
       roi = render::table_roi(world.table, rig.left, render::kRoiInset, where);
     }

@@ -83,10 +83,8 @@ struct CapsuleModel {
 // motors turn). Link angle j at t is its open value plus Σ_i link_rates[j][i]·min(t, stop_i).
 struct FingerModel {
   std::vector<CapsuleModel> capsules;
-  double speed = 0.0;       // V_f: bound on |dp/ds| over every point of the finger (m per unit s)
-  std::vector<int> motors;  // the motors that move this finger (delta != 0)
+  double speed = 0.0;  // V_f: bound on |dp/ds| over every point of the finger (m per unit s)
   std::vector<std::vector<int>> drive_motors;  // per drive: the motors it moves with
-  std::vector<int> drive_link;                 // per drive: its DH link (kPerJoint), else -1
   std::vector<std::vector<int>> body_drives;   // per capsule: the drives that move it
   robot::JointVector open_links;               // DH link angles of the open posture
   // Per link j: dθ_j/ds contributed by each drive, and the lever arm R_j.
@@ -240,40 +238,40 @@ struct GraspSimulator::Impl {
       const auto& links = f.chain.links();
       const int n = static_cast<int>(links.size());
       const int fi = static_cast<int>(fingers.size());
-      for (int m : spec.finger_motors[fi])
-        if (delta[m] != 0.0) fm.motors.push_back(m);
       // dθ_j/ds from motor m: its coupling times its rate.
       const auto motor_rate = [&](int j, int m) {
         return m < int(links[j].coupling.size()) ? links[j].coupling[m] * delta[m] : 0.0;
       };
-      fm.open_links = f.chain.link_angles(open);
+      // The drives, each with the motors it moves with and its dθ_j/ds for every link j.
+      std::vector<std::vector<double>> drive_rates;
+      const auto add_drive = [&](std::vector<int> with, std::vector<double> rates) {
+        fm.drive_motors.push_back(std::move(with));
+        drive_rates.push_back(std::move(rates));
+      };
+      const std::vector<int>& motors = spec.finger_motors[fi];
       if (options.closing == ClosingModel::kPerJoint) {
-        for (int j = 0; j < n; ++j) {
-          std::vector<int> moved_with;
-          for (int m : fm.motors)
-            if (motor_rate(j, m) != 0.0) moved_with.push_back(m);
-          if (moved_with.empty()) continue;
-          fm.drive_motors.push_back(std::move(moved_with));
-          fm.drive_link.push_back(j);
+        for (int j = 0; j < n; ++j) {  // a drive per link some moving motor turns
+          std::vector<int> with;
+          std::vector<double> rates(n, 0.0);
+          for (int m : motors)
+            if (delta[m] != 0.0 && motor_rate(j, m) != 0.0) {
+              with.push_back(m);
+              rates[j] += motor_rate(j, m);
+            }
+          if (!with.empty()) add_drive(std::move(with), std::move(rates));
         }
       } else {
-        for (int m : fm.motors) {
-          fm.drive_motors.push_back({m});
-          fm.drive_link.push_back(-1);
+        for (int m : motors) {  // a drive per moving motor
+          if (delta[m] == 0.0) continue;
+          std::vector<double> rates(n);
+          for (int j = 0; j < n; ++j) rates[j] = motor_rate(j, m);
+          add_drive({m}, std::move(rates));
         }
       }
+      fm.open_links = f.chain.link_angles(open);
       for (int j = 0; j < n; ++j) {
         std::vector<double> rates;
-        for (std::size_t i = 0; i < fm.drive_motors.size(); ++i) {
-          double r = 0.0;
-          if (options.closing == ClosingModel::kPerJoint) {
-            if (fm.drive_link[i] == j)
-              for (int m : fm.drive_motors[i]) r += motor_rate(j, m);
-          } else {
-            r = motor_rate(j, fm.drive_motors[i].front());
-          }
-          rates.push_back(r);
-        }
+        for (const auto& d : drive_rates) rates.push_back(d[j]);
         double lever = f.chain.tool().translation().norm() + max_radius;
         for (int k = j; k < n; ++k) lever += std::hypot(links[k].a, links[k].d);
         fm.link_rates.push_back(std::move(rates));
